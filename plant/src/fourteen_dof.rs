@@ -58,7 +58,12 @@ pub struct FourteenDof {
 impl FourteenDof {
     /// A model of the given vehicle on a nominal road.
     pub fn new(p: &VehicleParams, tire_model: TireModel) -> Self {
-        Self { p: p.clone(), tire_model, static_loads: p.static_loads(), grip: [[1.0; 2]; WHEELS] }
+        Self {
+            p: p.clone(),
+            tire_model,
+            static_loads: p.static_loads(),
+            grip: [[1.0; 2]; WHEELS],
+        }
     }
 
     /// The vehicle parameters.
@@ -102,8 +107,13 @@ impl VehicleModel<STATE_LEN> for FourteenDof {
         let p = &self.p;
         let geo = &p.geometry;
         let (yaw, vx, vy, r) = (x[idx::YAW], x[idx::VX], x[idx::VY], x[idx::R]);
-        let (zd, theta, thetad, phi, phid) =
-            (x[idx::ZD], x[idx::THETA], x[idx::THETAD], x[idx::PHI], x[idx::PHID]);
+        let (zd, theta, thetad, phi, phid) = (
+            x[idx::ZD],
+            x[idx::THETA],
+            x[idx::THETAD],
+            x[idx::PHI],
+            x[idx::PHID],
+        );
         let m = p.mass.sprung;
         let total = p.total_mass();
         let radius = geo.wheel_radius;
@@ -176,7 +186,10 @@ impl VehicleModel<STATE_LEN> for FourteenDof {
             tires.slip_angle[i] = alpha;
         }
 
-        let drag = 0.5 * p.environment.air_density * p.aero.drag_coefficient * p.aero.frontal_area
+        let drag = 0.5
+            * p.environment.air_density
+            * p.aero.drag_coefficient
+            * p.aero.frontal_area
             * vx
             * vx.abs();
         let grade = total * p.environment.gravity * p.environment.road_slope.sin();

@@ -57,7 +57,10 @@ pub fn rk4<M: VehicleModel<N>, const N: usize>(
             x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
         }
         if let Some(i) = x.iter().position(|v| !v.is_finite()) {
-            return Err(NonFiniteState { variable: M::STATE_NAMES[i], value: x[i] });
+            return Err(NonFiniteState {
+                variable: M::STATE_NAMES[i],
+                value: x[i],
+            });
         }
     }
     Ok(())

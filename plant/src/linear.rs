@@ -145,7 +145,12 @@ impl LinearFourteenDof {
     pub fn fourteen_dof(p: &VehicleParams, v0: f64) -> Self {
         let m = p.mass.sprung;
         let total = p.total_mass();
-        let (iz, iy, ix, iw) = (p.inertia.yaw, p.inertia.pitch, p.inertia.roll, p.inertia.wheel);
+        let (iz, iy, ix, iw) = (
+            p.inertia.yaw,
+            p.inertia.pitch,
+            p.inertia.roll,
+            p.inertia.wheel,
+        );
         let radius = p.geometry.wheel_radius;
         let h = p.geometry.cg_height;
         let mu_mass = p.mass.unsprung;
@@ -277,7 +282,13 @@ impl LinearFourteenDof {
 
 impl<const N: usize, const M: usize> LinearModel<N, M> {
     /// ẋ and the linear tire quantities for state `x` and input vector `u`.
-    fn evaluate(&self, x: &[f64; N], u: &SVector<f64, M>, dx: &mut [f64; N], tires: &mut TireState) {
+    fn evaluate(
+        &self,
+        x: &[f64; N],
+        u: &SVector<f64, M>,
+        dx: &mut [f64; N],
+        tires: &mut TireState,
+    ) {
         let xv = SVector::<f64, N>::from_column_slice(x);
         let d = self.f0 + self.a * (xv - self.x0) + self.b * (u - self.u0);
         dx.copy_from_slice(d.as_slice());

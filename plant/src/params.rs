@@ -130,7 +130,11 @@ impl Geometry {
     }
     /// Lateral position y_i of contact point i in the body frame [m] (+w/2 left, −w/2 right).
     pub fn y(&self, i: usize) -> f64 {
-        if i % 2 == 0 { 0.5 * self.track } else { -0.5 * self.track }
+        if i.is_multiple_of(2) {
+            0.5 * self.track
+        } else {
+            -0.5 * self.track
+        }
     }
 }
 
@@ -177,15 +181,27 @@ pub struct Suspension {
 impl Suspension {
     /// Spring rate of corner i [N/m].
     pub fn spring(&self, i: usize) -> f64 {
-        if i < 2 { self.front_spring } else { self.rear_spring }
+        if i < 2 {
+            self.front_spring
+        } else {
+            self.rear_spring
+        }
     }
     /// Damper rate of corner i [N s/m].
     pub fn damper(&self, i: usize) -> f64 {
-        if i < 2 { self.front_damper } else { self.rear_damper }
+        if i < 2 {
+            self.front_damper
+        } else {
+            self.rear_damper
+        }
     }
     /// Tire vertical stiffness of corner i [N/m].
     pub fn tire_stiffness(&self, i: usize) -> f64 {
-        if i < 2 { self.front_tire_stiffness } else { self.rear_tire_stiffness }
+        if i < 2 {
+            self.front_tire_stiffness
+        } else {
+            self.rear_tire_stiffness
+        }
     }
 }
 
@@ -218,7 +234,11 @@ pub struct LinearTire {
 impl LinearTire {
     /// C_α of wheel i [1/rad].
     pub fn cornering(&self, i: usize) -> f64 {
-        if i < 2 { self.front_cornering } else { self.rear_cornering }
+        if i < 2 {
+            self.front_cornering
+        } else {
+            self.rear_cornering
+        }
     }
 }
 
@@ -377,11 +397,12 @@ impl VehicleParams {
             file: file.to_string(),
             message: e.to_string().trim_end().to_string(),
         })?;
-        p.validate().map_err(|(field, reason)| ParamsError::Invalid {
-            file: file.to_string(),
-            field,
-            reason,
-        })?;
+        p.validate()
+            .map_err(|(field, reason)| ParamsError::Invalid {
+                file: file.to_string(),
+                field,
+                reason,
+            })?;
         Ok(p)
     }
 
@@ -402,10 +423,22 @@ impl VehicleParams {
             ("environment.gravity", self.environment.gravity),
             ("suspension.front_spring", self.suspension.front_spring),
             ("suspension.rear_spring", self.suspension.rear_spring),
-            ("suspension.front_tire_stiffness", self.suspension.front_tire_stiffness),
-            ("suspension.rear_tire_stiffness", self.suspension.rear_tire_stiffness),
-            ("tire.linear.front_cornering", self.tire.linear.front_cornering),
-            ("tire.linear.rear_cornering", self.tire.linear.rear_cornering),
+            (
+                "suspension.front_tire_stiffness",
+                self.suspension.front_tire_stiffness,
+            ),
+            (
+                "suspension.rear_tire_stiffness",
+                self.suspension.rear_tire_stiffness,
+            ),
+            (
+                "tire.linear.front_cornering",
+                self.tire.linear.front_cornering,
+            ),
+            (
+                "tire.linear.rear_cornering",
+                self.tire.linear.rear_cornering,
+            ),
             ("tire.linear.longitudinal", self.tire.linear.longitudinal),
             ("tire.linear.friction", self.tire.linear.friction),
             ("tire.lateral.nominal_load", self.tire.lateral.nominal_load),
@@ -413,12 +446,18 @@ impl VehicleParams {
             ("tire.lateral.pky2", self.tire.lateral.pky2),
             ("tire.longitudinal.b0", self.tire.longitudinal.b0),
             ("low_speed.slip_speed", self.low_speed.slip_speed),
-            ("low_speed.slip_angle_speed", self.low_speed.slip_angle_speed),
+            (
+                "low_speed.slip_angle_speed",
+                self.low_speed.slip_angle_speed,
+            ),
             ("low_speed.wheel_speed", self.low_speed.wheel_speed),
         ];
         for (field, v) in positive {
             if !(v.is_finite() && v > 0.0) {
-                return Err((field.into(), format!("must be a positive finite number, got {v}")));
+                return Err((
+                    field.into(),
+                    format!("must be a positive finite number, got {v}"),
+                ));
             }
         }
         let non_negative = [
@@ -431,11 +470,17 @@ impl VehicleParams {
             ("rolling_resistance.f1", self.rolling_resistance.f1),
             ("rolling_resistance.f2", self.rolling_resistance.f2),
             ("rolling_resistance.linear", self.rolling_resistance.linear),
-            ("low_speed.max_brake_torque", self.low_speed.max_brake_torque),
+            (
+                "low_speed.max_brake_torque",
+                self.low_speed.max_brake_torque,
+            ),
         ];
         for (field, v) in non_negative {
             if !(v.is_finite() && v >= 0.0) {
-                return Err((field.into(), format!("must be zero or positive and finite, got {v}")));
+                return Err((
+                    field.into(),
+                    format!("must be zero or positive and finite, got {v}"),
+                ));
             }
         }
         let g = &self.geometry;
@@ -452,7 +497,10 @@ impl VehicleParams {
         if !(self.environment.road_slope.is_finite() && self.environment.road_slope.abs() < 0.5) {
             return Err((
                 "environment.road_slope".into(),
-                format!("must be a slope in radians within ±0.5, got {}", self.environment.road_slope),
+                format!(
+                    "must be a slope in radians within ±0.5, got {}",
+                    self.environment.road_slope
+                ),
             ));
         }
         let mf = &self.tire.longitudinal;
@@ -477,7 +525,10 @@ impl VehicleParams {
             }
         }
         if lat.pky1 == 0.0 {
-            return Err(("tire.lateral.pky1".into(), "must not be zero (no cornering stiffness)".into()));
+            return Err((
+                "tire.lateral.pky1".into(),
+                "must not be zero (no cornering stiffness)".into(),
+            ));
         }
         // The tire must make force at the static loads: a peak that is not positive there means
         // the coefficients are wrong (for example a sign slip in b1/b2 or pdy1).
@@ -486,14 +537,20 @@ impl VehicleParams {
             if (mf.b1 * fz_kn + mf.b2) * fz_kn <= 0.0 {
                 return Err((
                     "tire.longitudinal.b1".into(),
-                    format!("peak longitudinal force (b1 Fz + b2) Fz is not positive at the static load of wheel {} ({n:.0} N)", i + 1),
+                    format!(
+                        "peak longitudinal force (b1 Fz + b2) Fz is not positive at the static load of wheel {} ({n:.0} N)",
+                        i + 1
+                    ),
                 ));
             }
             let df = (n - lat.nominal_load) / lat.nominal_load;
             if lat.pdy1 + lat.pdy2 * df <= 0.0 {
                 return Err((
                     "tire.lateral.pdy1".into(),
-                    format!("lateral friction pdy1 + pdy2 df is not positive at the static load of wheel {} ({n:.0} N)", i + 1),
+                    format!(
+                        "lateral friction pdy1 + pdy2 df is not positive at the static load of wheel {} ({n:.0} N)",
+                        i + 1
+                    ),
                 ));
             }
         }
@@ -531,7 +588,10 @@ impl VehicleParams {
 
     /// The thesis' vehicle (SPEC section 2), as in `vehicles/thesis.toml`.
     pub fn thesis() -> Self {
-        Self::from_toml_str(include_str!("../../vehicles/thesis.toml"), "vehicles/thesis.toml")
-            .expect("the bundled thesis vehicle file is valid")
+        Self::from_toml_str(
+            include_str!("../../vehicles/thesis.toml"),
+            "vehicles/thesis.toml",
+        )
+        .expect("the bundled thesis vehicle file is valid")
     }
 }

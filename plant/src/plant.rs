@@ -145,7 +145,11 @@ pub struct Effectiveness {
 
 impl Default for Effectiveness {
     fn default() -> Self {
-        Self { steer: [1.0; WHEELS], wheel_torque: [1.0; WHEELS], suspension: [1.0; WHEELS] }
+        Self {
+            steer: [1.0; WHEELS],
+            wheel_torque: [1.0; WHEELS],
+            suspension: [1.0; WHEELS],
+        }
     }
 }
 
@@ -193,7 +197,10 @@ impl Plant {
             )));
         }
         let v0 = config.linearization_speed.unwrap_or(config.initial_speed);
-        let linear = matches!(config.model, ModelKind::LinearThreeDof | ModelKind::LinearFourteenDof);
+        let linear = matches!(
+            config.model,
+            ModelKind::LinearThreeDof | ModelKind::LinearFourteenDof
+        );
         if linear && !(v0.is_finite() && v0 >= 1.0) {
             return Err(PlantBuildError::InvalidSpeed(format!(
                 "a linear model needs a linearization speed of at least 1 m/s, got {v0}"
@@ -204,7 +211,9 @@ impl Plant {
 
         let v = config.initial_speed;
         let model = match config.model {
-            ModelKind::ThreeDof => Model::Three(ThreeDof::new(params), [0.0, 0.0, 0.0, v, 0.0, 0.0]),
+            ModelKind::ThreeDof => {
+                Model::Three(ThreeDof::new(params), [0.0, 0.0, 0.0, v, 0.0, 0.0])
+            }
             ModelKind::FourteenDof => {
                 let m = FourteenDof::new(params, config.tire_model);
                 let x = m.rolling_state(v);
@@ -289,8 +298,8 @@ impl Plant {
         let mut steer = [0.0; WHEELS];
         for i in 0..WHEELS {
             steer[i] = input.steer[i] * e.steer[i];
-            let drive = input.wheel_torque[i]
-                + input.central_torque * central_share(&self.params, i);
+            let drive =
+                input.wheel_torque[i] + input.central_torque * central_share(&self.params, i);
             self.actuation.wheel_torque[i] = drive * e.wheel_torque[i];
             self.actuation.brake_torque[i] =
                 input.brake_torque[i].clamp(0.0, self.params.low_speed.max_brake_torque);
@@ -308,7 +317,11 @@ impl Plant {
             Model::LinearThree(m, x) => advance(m.as_ref(), x, u, dt, n, &mut scratch),
             Model::LinearFourteen(m, x) => advance(m.as_ref(), x, u, dt, n, &mut scratch),
         };
-        result.map_err(|source| StepError { step: self.step_index, time: self.time, source })?;
+        result.map_err(|source| StepError {
+            step: self.step_index,
+            time: self.time,
+            source,
+        })?;
         self.step_index += 1;
         self.time = self.step_index as f64 * self.config.step;
         self.refresh_outputs();
@@ -424,10 +437,18 @@ fn check_stability(p: &VehicleParams, c: &PlantConfig, h: f64) -> Result<(), Pla
     let iw = p.inertia.wheel;
     let mf = MagicFormula::new(&p.tire);
     let (kx, ky) = match (c.model, c.tire_model) {
-        (ModelKind::FourteenDof, TireModel::MagicFormula) => {
-            (mf.longitudinal_curve(load).slope(), mf.lateral_curve(load).slope())
-        }
-        _ => (p.tire.linear.longitudinal * load, p.tire.linear.front_cornering.max(p.tire.linear.rear_cornering) * load),
+        (ModelKind::FourteenDof, TireModel::MagicFormula) => (
+            mf.longitudinal_curve(load).slope(),
+            mf.lateral_curve(load).slope(),
+        ),
+        _ => (
+            p.tire.linear.longitudinal * load,
+            p.tire
+                .linear
+                .front_cornering
+                .max(p.tire.linear.rear_cornering)
+                * load,
+        ),
     };
     let mut modes: Vec<(&'static str, f64, &'static str)> = Vec::new();
     let low = &p.low_speed;
@@ -444,7 +465,10 @@ fn check_stability(p: &VehicleParams, c: &PlantConfig, h: f64) -> Result<(), Pla
                 4.0 * ky / low.slip_angle_speed * (1.0 / p.total_mass() + a * a / p.inertia.yaw),
                 "low_speed.slip_angle_speed",
             ));
-            let ku = p.suspension.front_tire_stiffness.max(p.suspension.rear_tire_stiffness);
+            let ku = p
+                .suspension
+                .front_tire_stiffness
+                .max(p.suspension.rear_tire_stiffness);
             let ks = p.suspension.front_spring.max(p.suspension.rear_spring);
             // An undamped oscillator is stable for h ω < 2.83; the real-axis margin is stricter.
             modes.push((

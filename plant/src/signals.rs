@@ -68,9 +68,30 @@ pub const STATE_LEN: usize = 24;
 
 /// Names of the common state layout, as they appear in errors and trace headers.
 pub const STATE_NAMES: [&str; STATE_LEN] = [
-    "x", "y", "yaw", "vx", "vy", "yaw_rate", "heave", "heave_rate", "pitch", "pitch_rate", "roll",
-    "roll_rate", "omega_1", "omega_2", "omega_3", "omega_4", "zu_1", "zu_2", "zu_3", "zu_4",
-    "zu_rate_1", "zu_rate_2", "zu_rate_3", "zu_rate_4",
+    "x",
+    "y",
+    "yaw",
+    "vx",
+    "vy",
+    "yaw_rate",
+    "heave",
+    "heave_rate",
+    "pitch",
+    "pitch_rate",
+    "roll",
+    "roll_rate",
+    "omega_1",
+    "omega_2",
+    "omega_3",
+    "omega_4",
+    "zu_1",
+    "zu_2",
+    "zu_3",
+    "zu_4",
+    "zu_rate_1",
+    "zu_rate_2",
+    "zu_rate_3",
+    "zu_rate_4",
 ];
 
 /// Indices into the common state layout.

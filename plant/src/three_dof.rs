@@ -43,7 +43,10 @@ pub struct ThreeDof {
 impl ThreeDof {
     /// A model of the given vehicle on a nominal road.
     pub fn new(p: &VehicleParams) -> Self {
-        Self { p: p.clone(), grip: [[1.0; 2]; WHEELS] }
+        Self {
+            p: p.clone(),
+            grip: [[1.0; 2]; WHEELS],
+        }
     }
 
     /// The vehicle parameters.
@@ -55,7 +58,12 @@ impl ThreeDof {
     pub fn loads(&self, ax: f64, ay: f64) -> [f64; WHEELS] {
         let p = &self.p;
         let (m, g, h) = (p.mass.sprung, p.environment.gravity, p.geometry.cg_height);
-        let (a, b, l, w) = (p.geometry.a(), p.b(), p.geometry.wheelbase, p.geometry.track);
+        let (a, b, l, w) = (
+            p.geometry.a(),
+            p.b(),
+            p.geometry.wheelbase,
+            p.geometry.track,
+        );
         let front = m * (g * b - h * ax) / (2.0 * l);
         let rear = m * (g * a + h * ax) / (2.0 * l);
         let lat_f = m * h * ay * b / (w * l);
@@ -78,7 +86,10 @@ impl VehicleModel<6> for ThreeDof {
         let m = p.mass.sprung;
         let radius = p.geometry.wheel_radius;
         let mu = p.tire.linear.friction;
-        let drag = 0.5 * p.environment.air_density * p.aero.drag_coefficient * p.aero.frontal_area
+        let drag = 0.5
+            * p.environment.air_density
+            * p.aero.drag_coefficient
+            * p.aero.frontal_area
             * vx
             * vx.abs();
         let grade = m * p.environment.gravity * p.environment.road_slope.sin();

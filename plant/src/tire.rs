@@ -77,7 +77,10 @@ pub struct LateralCurve {
 impl<'a> MagicFormula<'a> {
     /// The magic formula of the vehicle's tires.
     pub fn new(tire: &'a Tire) -> Self {
-        Self { lon: &tire.longitudinal, lat: &tire.lateral }
+        Self {
+            lon: &tire.longitudinal,
+            lat: &tire.lateral,
+        }
     }
 
     /// The longitudinal curve at load `fz` [N].
@@ -115,10 +118,20 @@ impl<'a> MagicFormula<'a> {
             Curvature::Mf52 => {
                 let e0 = p.pey1 + p.pey2 * df;
                 // MF 5.2 caps E at 1 so that the curve stays single-valued.
-                ((e0 * (1.0 - p.pey3)).min(1.0), (e0 * (1.0 + p.pey3)).min(1.0))
+                (
+                    (e0 * (1.0 - p.pey3)).min(1.0),
+                    (e0 * (1.0 + p.pey3)).min(1.0),
+                )
             }
         };
-        LateralCurve { b: k / (c * d), c, d, e_pos, e_neg, scale }
+        LateralCurve {
+            b: k / (c * d),
+            c,
+            d,
+            e_pos,
+            e_neg,
+            scale,
+        }
     }
 
     /// Combined-slip tire force at slip ratio `kappa` [-], slip angle `alpha` [rad] and load `fz`
@@ -145,11 +158,17 @@ pub fn combined(lon: &LongitudinalCurve, lat: &LateralCurve, kappa: f64, alpha: 
     let s = sx.hypot(sy);
     if s < 1e-12 {
         // The linear limit: the curves' slopes.
-        return TireForce { longitudinal: kx * kappa, lateral: ky * alpha };
+        return TireForce {
+            longitudinal: kx * kappa,
+            lateral: ky * alpha,
+        };
     }
     let fx = (sx.abs() / s) * lon.force((s * dx / kx).copysign(kappa));
     let fy = (sy.abs() / s) * lat.force((s * dy / ky).copysign(alpha));
-    TireForce { longitudinal: fx, lateral: fy }
+    TireForce {
+        longitudinal: fx,
+        lateral: fy,
+    }
 }
 
 impl LongitudinalCurve {
@@ -192,5 +211,8 @@ impl LateralCurve {
 #[inline]
 pub fn linear_force(c_lambda: f64, c_alpha: f64, kappa: f64, alpha: f64, fz: f64) -> TireForce {
     let n = fz.max(0.0);
-    TireForce { longitudinal: c_lambda * kappa * n, lateral: c_alpha * alpha * n }
+    TireForce {
+        longitudinal: c_lambda * kappa * n,
+        lateral: c_alpha * alpha * n,
+    }
 }
