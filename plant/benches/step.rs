@@ -1,3 +1,4 @@
+#![allow(missing_docs)] // criterion_group! generates undocumented functions
 //! One integration step of each model, and a 10 s 14-DOF scenario at 0.5 ms (20,000 steps):
 //! the target is under 0.05 s on the project's 2-core machine (2.5 µs a step).
 
@@ -61,5 +62,9 @@ fn scenario(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, one_step, scenario);
+criterion_group! {
+    name = benches;
+    config = Criterion::default();
+    targets = one_step, scenario
+}
 criterion_main!(benches);
