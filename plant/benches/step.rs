@@ -7,7 +7,12 @@ use plant::{ModelKind, Plant, PlantConfig, PlantInput, TireModel, VehicleParams}
 use std::hint::black_box;
 
 fn plant(model: ModelKind, tire_model: TireModel) -> Plant {
-    let cfg = PlantConfig { model, tire_model, initial_speed: 20.0, ..PlantConfig::default() };
+    let cfg = PlantConfig {
+        model,
+        tire_model,
+        initial_speed: 20.0,
+        ..PlantConfig::default()
+    };
     Plant::new(&VehicleParams::thesis(), &cfg).expect("plant builds")
 }
 
@@ -23,10 +28,26 @@ fn one_step(c: &mut Criterion) {
     let mut g = c.benchmark_group("step");
     for (name, model, tire) in [
         ("three_dof", ModelKind::ThreeDof, TireModel::MagicFormula),
-        ("fourteen_dof", ModelKind::FourteenDof, TireModel::MagicFormula),
-        ("fourteen_dof_linear_tires", ModelKind::FourteenDof, TireModel::Linear),
-        ("linear_three_dof", ModelKind::LinearThreeDof, TireModel::MagicFormula),
-        ("linear_fourteen_dof", ModelKind::LinearFourteenDof, TireModel::MagicFormula),
+        (
+            "fourteen_dof",
+            ModelKind::FourteenDof,
+            TireModel::MagicFormula,
+        ),
+        (
+            "fourteen_dof_linear_tires",
+            ModelKind::FourteenDof,
+            TireModel::Linear,
+        ),
+        (
+            "linear_three_dof",
+            ModelKind::LinearThreeDof,
+            TireModel::MagicFormula,
+        ),
+        (
+            "linear_fourteen_dof",
+            ModelKind::LinearFourteenDof,
+            TireModel::MagicFormula,
+        ),
     ] {
         let mut p = plant(model, tire);
         let u = input();
@@ -50,7 +71,11 @@ fn scenario(c: &mut Criterion) {
                 let mut u = input();
                 for k in 0..20_000 {
                     let t = k as f64 * 0.0005;
-                    let d = if (3.0..6.0).contains(&t) { 0.07 * (t - 3.0).sin() } else { 0.0 };
+                    let d = if (3.0..6.0).contains(&t) {
+                        0.07 * (t - 3.0).sin()
+                    } else {
+                        0.0
+                    };
                     u.steer = [d, d, 0.0, 0.0];
                     p.step(&u).expect("step");
                 }

@@ -112,7 +112,9 @@ impl<'a> MagicFormula<'a> {
         let df = (load - fz0) / fz0;
         let c = p.pcy1;
         let d = (p.pdy1 + p.pdy2 * df) * load;
-        let k = p.pky1.abs() * fz0 * (2.0 * (load / (p.pky2 * fz0)).atan()).sin();
+        // K = |pky1| F_z0 sin(2 atan(F_z/(pky2 F_z0))), with sin(2 atan q) = 2q/(1 + q²).
+        let q = load / (p.pky2 * fz0);
+        let k = p.pky1.abs() * fz0 * (2.0 * q / (1.0 + q * q));
         let (e_pos, e_neg) = match p.curvature {
             Curvature::Zero => (0.0, 0.0),
             Curvature::Mf52 => {
@@ -155,7 +157,8 @@ pub fn combined(lon: &LongitudinalCurve, lat: &LateralCurve, kappa: f64, alpha: 
     }
     let sx = kx * kappa / dx;
     let sy = ky * alpha / dy;
-    let s = sx.hypot(sy);
+    // No overflow is possible at these magnitudes, so the plain root (hypot is slower).
+    let s = (sx * sx + sy * sy).sqrt();
     if s < 1e-12 {
         // The linear limit: the curves' slopes.
         return TireForce {
@@ -195,7 +198,13 @@ impl LateralCurve {
     pub fn force(&self, alpha: f64) -> f64 {
         let e = if alpha >= 0.0 { self.e_pos } else { self.e_neg };
         let ba = self.b * alpha;
-        self.scale * self.d * (self.c * (ba - e * (ba - ba.atan())).atan()).sin()
+        // With E = 0 (the thesis' curves) the curvature term vanishes: skip its atan.
+        let arg = if e == 0.0 {
+            ba
+        } else {
+            ba - e * (ba - ba.atan())
+        };
+        self.scale * self.d * (self.c * arg.atan()).sin()
     }
     /// The peak force D [N].
     pub fn peak(&self) -> f64 {

@@ -59,6 +59,10 @@ fn coast_down_decelerates_by_drag_and_rolling_resistance_over_effective_mass() {
         run(&mut p, 2000, |_, _| PlantInput::default(), |_| {});
         let m = p.measurement();
         let expected = -resistance(m.vx, true) / m_eff;
+        println!(
+            "14-DOF coast-down at {:.2} m/s: a_x {:.5}, expected {expected:.5}",
+            m.vx, m.ax
+        );
         // 1 %: the remaining error is the slip needed to transmit the resistance, which makes
         // the wheel decelerate slightly differently from the body, and the pitch from drag.
         assert!(
@@ -129,6 +133,7 @@ fn steady_cornering_matches_the_understeer_gradient() {
     for (model, k) in [(ModelKind::ThreeDof, k3), (ModelKind::FourteenDof, k14)] {
         let (yaw_rate, v) = steady_cornering(model, delta);
         let expected = delta * v / (l + k * v * v);
+        println!("{model:?} cornering: r {yaw_rate:.6}, expected {expected:.6}, K_us {k:.6}");
         // 5 %: the steady-state formula neglects the load transfer (0.4 m/s² here), the traction
         // force that holds the speed, and the side slip's effect on the front force direction.
         assert!(
