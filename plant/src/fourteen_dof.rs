@@ -223,5 +223,7 @@ impl VehicleModel<STATE_LEN> for FourteenDof {
         tires.ax = ax;
         tires.ay = ay;
         tires.yaw_acceleration = dx[idx::R];
+        tires.roll_acceleration = dx[idx::PHID];
+        tires.pitch_acceleration = dx[idx::THETAD];
     }
 }

@@ -322,6 +322,10 @@ impl<const N: usize, const M: usize> LinearModel<N, M> {
         tires.ax = d[idx::VX] - vy * r;
         tires.ay = d[idx::VY] + vx * r;
         tires.yaw_acceleration = d[idx::R];
+        if full {
+            tires.roll_acceleration = d[idx::PHID];
+            tires.pitch_acceleration = d[idx::THETAD];
+        }
     }
 }
 

@@ -378,6 +378,8 @@ impl Plant {
             ay: self.tires.ay,
             yaw_rate: s[idx::R],
             yaw_acceleration: self.tires.yaw_acceleration,
+            roll_acceleration: self.tires.roll_acceleration,
+            pitch_acceleration: self.tires.pitch_acceleration,
             side_slip: s[idx::VY].atan2(s[idx::VX]),
             roll: s[idx::PHI],
             roll_rate: s[idx::PHID],

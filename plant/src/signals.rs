@@ -47,6 +47,10 @@ pub struct SensorMeasurement {
     pub yaw_rate: f64,
     /// ṙ: yaw acceleration (a differentiated gyro signal) [rad/s²].
     pub yaw_acceleration: f64,
+    /// φ̈: roll acceleration (a differentiated gyro signal) [rad/s²].
+    pub roll_acceleration: f64,
+    /// θ̈: pitch acceleration (a differentiated gyro signal) [rad/s²].
+    pub pitch_acceleration: f64,
     /// β = atan2(V_y, V_x): side slip [rad].
     pub side_slip: f64,
     /// φ: roll angle, positive lifting the left side [rad].
@@ -135,6 +139,10 @@ pub struct TireState {
     pub ay: f64,
     /// ṙ [rad/s²].
     pub yaw_acceleration: f64,
+    /// φ̈ [rad/s²] (0 in the 3-DOF models).
+    pub roll_acceleration: f64,
+    /// θ̈ [rad/s²] (0 in the 3-DOF models).
+    pub pitch_acceleration: f64,
 }
 
 /// The full truth of one step, for recording: the state, the tire forces, and the actuator
