@@ -1,1 +1,22 @@
-fn main(){}
+//! `supervisor`: prints tire curves and runs scenarios (see README.md). The work is in the
+//! library; this only parses the command line, prints the error and sets the exit code.
+
+use clap::Parser;
+use std::io::Write;
+use std::process::ExitCode;
+use supervisor::cli::{Cli, execute};
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let stdout = std::io::stdout();
+    let mut out = stdout.lock();
+    let result = execute(cli, &mut out);
+    let _ = out.flush();
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            let _ = writeln!(std::io::stderr(), "error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,150 @@
+//! The command line: `supervisor tire ...` prints a tire curve, `supervisor run ...` runs a
+//! scenario. Parsing is clap's; this module turns a parsed command into work and one error type
+//! whose message is all the user needs (`main` prints it and exits non-zero).
+//!
+//! # Examples
+//! ```
+//! use clap::Parser;
+//! use supervisor::cli::{Cli, execute};
+//! let cli = Cli::try_parse_from(["supervisor", "tire", "--kind", "lateral", "--fz", "3160",
+//!     "--from", "-0.01", "--to", "0.01", "--step", "0.01"]).unwrap();
+//! let mut out = Vec::new();
+//! execute(cli, &mut out).unwrap();
+//! let text = String::from_utf8(out).unwrap();
+//! assert_eq!(text.lines().count(), 4); // header and three points
+//! assert!(text.starts_with("slip,force\n-0.01,-"));
+//! ```
+
+use crate::run::{self, RunError};
+use crate::scenario::{Scenario, ScenarioError};
+use crate::tire_curve::{CurveKind, TireCurve, TireCurveError};
+use clap::{Args, Parser, Subcommand};
+use plant::{ParamsError, VehicleParams};
+use std::io::Write;
+use std::path::PathBuf;
+
+/// The supervisor of the thesis' vehicle models.
+#[derive(Debug, Parser)]
+#[command(name = "supervisor", version, about)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The commands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Print a pure-slip magic-formula tire curve as CSV (`slip,force`) on stdout.
+    Tire(TireArgs),
+    /// Run a scenario open-loop; write trace.csv, summary.json and timing.json.
+    Run(RunArgs),
+}
+
+/// Arguments of `supervisor tire`.
+#[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
+pub struct TireArgs {
+    /// Longitudinal: force against the slip ratio (a ratio, not percent); lateral: force
+    /// against the slip angle in radians.
+    #[arg(long, value_enum)]
+    pub kind: CurveKind,
+    /// Tire load in N, > 0.
+    #[arg(long)]
+    pub fz: f64,
+    /// First slip point [default: -0.5].
+    #[arg(long)]
+    pub from: Option<f64>,
+    /// Last slip point [default: 0.5].
+    #[arg(long)]
+    pub to: Option<f64>,
+    /// Slip step [default: 0.01 longitudinal, 0.005 rad lateral].
+    #[arg(long)]
+    pub step: Option<f64>,
+    /// Vehicle parameter file whose tires to use [default: the bundled thesis vehicle].
+    #[arg(long)]
+    pub vehicle: Option<PathBuf>,
+}
+
+/// Arguments of `supervisor run`.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// The scenario file (TOML; see README.md, "Scenario file reference").
+    pub scenario: PathBuf,
+    /// Output directory (created if needed; trace.csv, summary.json and timing.json in it are
+    /// replaced).
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// Why a command failed.
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    /// The tire curve's arguments are not usable.
+    #[error("tire: {0}")]
+    TireArgs(#[from] TireCurveError),
+    /// The vehicle file of `tire --vehicle` is not usable (the error names the file).
+    #[error(transparent)]
+    Vehicle(#[from] ParamsError),
+    /// Standard output could not be written.
+    #[error("cannot write to standard output: {0}")]
+    Stdout(std::io::Error),
+    /// The scenario file is not usable (the error names the file and the field).
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// The run failed (the error says where the partial outputs are).
+    #[error(transparent)]
+    Run(#[from] RunError),
+}
+
+/// Carries out a parsed command; what the command prints goes to `stdout`.
+pub fn execute(cli: Cli, stdout: &mut dyn Write) -> Result<(), CliError> {
+    match cli.command {
+        Command::Tire(args) => tire(args, stdout),
+        Command::Run(args) => run_scenario(args, stdout),
+    }
+}
+
+fn tire(args: TireArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
+    let (from, to, step) = args.kind.default_range();
+    let curve = TireCurve::new(
+        args.kind,
+        args.fz,
+        args.from.unwrap_or(from),
+        args.to.unwrap_or(to),
+        args.step.unwrap_or(step),
+    )?;
+    let params = match &args.vehicle {
+        Some(path) => VehicleParams::from_file(path)?,
+        None => VehicleParams::thesis(),
+    };
+    match curve.write_csv(&params, stdout) {
+        // A reader that stops early (`| head`) is not an error.
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        Err(e) => Err(CliError::Stdout(e)),
+        Ok(()) => Ok(()),
+    }
+}
+
+fn run_scenario(args: RunArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
+    let scenario = Scenario::from_file(&args.scenario)?;
+    let report = run::run(&scenario, &args.out)?;
+    let s = &report.summary;
+    let t = &report.timing;
+    // The report line is a courtesy: a closed stdout must not turn a good run into a failure.
+    let _ = writeln!(
+        stdout,
+        "{}: {} of {} steps ({} model, {} s simulated) in {:.3} s wall ({:.0} steps/s); \
+         {} trace rows in {}",
+        s.scenario,
+        s.steps_completed,
+        s.steps,
+        s.model,
+        s.final_time,
+        t.wall_time_s,
+        t.steps_per_second,
+        s.trace_rows,
+        report.out_dir.display(),
+    );
+    Ok(())
+}

@@ -1,0 +1,215 @@
+//! The open-loop run: a plant driven by the scenario's steering and pedal profiles, recorded.
+//!
+//! At step k the time is t_k = k·step (computed, never accumulated), the profiles give the
+//! input at t_k, and the plant holds it over [t_k, t_k+1) (zero-order hold). The trace's first
+//! row is the initial state; row k+1 is the state at t_k+1 with the actuation that acted over
+//! the step that led there, and the tire forces evaluated at that state with that actuation.
+//!
+//! Nothing recorded is lost: when a step fails (a state turned non-finite) or a write fails, the
+//! loop stops, the last good state goes to the trace, the trace is flushed, and `summary.json`
+//! says `completed = false` with the reason, before the error is returned.
+//!
+//! # Examples
+//! ```
+//! use std::path::Path;
+//! use supervisor::{run, scenario::Scenario};
+//! let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/doc.toml");
+//! let text = r#"
+//!     name = "doc"
+//!     model = "linear_three_dof"
+//!     vehicle = "../vehicles/thesis.toml"
+//!     initial_speed = 20.0
+//!     duration = 0.5
+//!     step = 0.001
+//!     record_every = 100
+//! "#;
+//! let scenario = Scenario::from_toml_str(text, &file).unwrap();
+//! let out = tempfile::tempdir().unwrap();
+//! let report = run::run(&scenario, out.path()).unwrap();
+//! assert!(report.summary.completed);
+//! assert_eq!(report.summary.trace_rows, 6); // t = 0, 0.1, ..., 0.5
+//! ```
+
+use crate::record::{
+    RecordError, SUMMARY_FILE, TIMING_FILE, TRACE_FILE, Timing, TraceWriter, write_json,
+};
+use crate::scenario::Scenario;
+use crate::summary::{Extremes, RunFacts, Summary};
+use plant::{Plant, PlantBuildError, StepError};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Why a run failed.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// The plant refused the scenario's settings.
+    #[error("{file}: the plant cannot be built with these settings (fields {fields}): {source}")]
+    Build {
+        /// The scenario file.
+        file: String,
+        /// The scenario's fields that the plant's complaint is about.
+        fields: &'static str,
+        /// The plant's reason.
+        source: PlantBuildError,
+    },
+    /// The output directory could not be created.
+    #[error("{dir}: cannot create the output directory: {source}")]
+    OutputDir {
+        /// The directory.
+        dir: String,
+        /// The operating system's reason.
+        source: std::io::Error,
+    },
+    /// An output file could not be written.
+    #[error(transparent)]
+    Record(#[from] RecordError),
+    /// A plant step failed; what came before it is in the trace.
+    #[error(
+        "{file}: the simulation stopped: {source}; the {rows} rows before it are in {trace}, and \
+         {summary} has completed = false"
+    )]
+    Step {
+        /// The scenario file.
+        file: String,
+        /// The plant's error, naming the step and the state variable.
+        source: StepError,
+        /// Rows written to the trace.
+        rows: u64,
+        /// The trace file.
+        trace: String,
+        /// The summary file.
+        summary: String,
+    },
+}
+
+/// What a completed run produced.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunReport {
+    /// What went to `summary.json`.
+    pub summary: Summary,
+    /// What went to `timing.json`.
+    pub timing: Timing,
+    /// The output directory.
+    pub out_dir: PathBuf,
+}
+
+/// Which scenario fields a plant build error is about.
+fn build_fields(e: &PlantBuildError) -> &'static str {
+    match e {
+        PlantBuildError::InvalidStep(_) | PlantBuildError::Unstable { .. } => "`step`, `sub_steps`",
+        PlantBuildError::InvalidSpeed(_) => "`initial_speed`, `linearization_speed`",
+    }
+}
+
+/// Runs `scenario` and writes `trace.csv`, `summary.json` and `timing.json` into `out_dir`
+/// (created if needed).
+pub fn run(scenario: &Scenario, out_dir: &Path) -> Result<RunReport, RunError> {
+    let file = scenario.file.display().to_string();
+    // Build first: a refused configuration leaves no half-written outputs.
+    let mut plant = Plant::new(&scenario.vehicle, &scenario.plant_config()).map_err(|source| {
+        RunError::Build {
+            file: file.clone(),
+            fields: build_fields(&source),
+            source,
+        }
+    })?;
+    std::fs::create_dir_all(out_dir).map_err(|source| RunError::OutputDir {
+        dir: out_dir.display().to_string(),
+        source,
+    })?;
+    let trace_path = out_dir.join(TRACE_FILE);
+    let summary_path = out_dir.join(SUMMARY_FILE);
+    let mut trace = TraceWriter::create(&trace_path)?;
+
+    let started = Instant::now();
+    let mut extremes = Extremes::default();
+    let mut truth = plant.truth();
+    extremes.observe(&truth);
+    let mut failure: Option<(RunError, String)> = None;
+    let mut recorded = match trace.write(&truth) {
+        Ok(()) => Some(0),
+        Err(e) => {
+            let message = e.to_string();
+            failure = Some((e.into(), message));
+            None
+        }
+    };
+    let mut done = 0;
+    if failure.is_none() {
+        for k in 0..scenario.steps {
+            let input = scenario.profiles.input(k as f64 * scenario.step);
+            if let Err(source) = plant.step(&input) {
+                let message = source.to_string();
+                let error = RunError::Step {
+                    file: file.clone(),
+                    source,
+                    rows: 0,
+                    trace: trace_path.display().to_string(),
+                    summary: summary_path.display().to_string(),
+                };
+                failure = Some((error, message));
+                break;
+            }
+            done = k + 1;
+            truth = plant.truth();
+            extremes.observe(&truth);
+            if done.is_multiple_of(scenario.record_every) || done == scenario.steps {
+                if let Err(e) = trace.write(&truth) {
+                    let message = e.to_string();
+                    failure = Some((e.into(), message));
+                    break;
+                }
+                recorded = Some(done);
+            }
+        }
+    }
+    // A failed step leaves the plant at the last good state: make sure the trace ends with it.
+    if matches!(failure, Some((RunError::Step { .. }, _))) && recorded != Some(done) {
+        // A write error here is reported by the flush below, or drowned by the step error.
+        let _ = trace.write(&truth);
+    }
+    let rows = trace.rows();
+    let flushed = trace.finish();
+    let wall = started.elapsed().as_secs_f64();
+    if let (Err(e), None) = (flushed, &failure) {
+        let message = e.to_string();
+        failure = Some((e.into(), message));
+    }
+    if let Some((RunError::Step { rows: r, .. }, _)) = &mut failure {
+        *r = rows;
+    }
+
+    let facts = RunFacts {
+        scenario: scenario.name.clone(),
+        model: scenario.model.name(),
+        tire_model: scenario.tire_model_name(),
+        vehicle: scenario.vehicle.name.clone(),
+        step: scenario.step,
+        sub_steps: scenario.sub_steps,
+        duration: scenario.duration,
+        steps: scenario.steps,
+        initial_speed: scenario.initial_speed,
+    };
+    let message = failure.as_ref().map(|(_, m)| m.clone());
+    let summary = Summary::new(&facts, &extremes, &truth, done, rows, message);
+    let simulated = truth.time;
+    let timing = Timing {
+        wall_time_s: wall,
+        steps: done,
+        steps_per_second: if wall > 0.0 { done as f64 / wall } else { 0.0 },
+        simulated_time_s: simulated,
+        real_time_factor: if wall > 0.0 { simulated / wall } else { 0.0 },
+        trace_rows: rows,
+    };
+    let written = write_json(&summary_path, &summary)
+        .and_then(|()| write_json(&out_dir.join(TIMING_FILE), &timing));
+    match (failure, written) {
+        (Some((e, _)), _) => Err(e),
+        (None, Err(e)) => Err(e.into()),
+        (None, Ok(())) => Ok(RunReport {
+            summary,
+            timing,
+            out_dir: out_dir.to_path_buf(),
+        }),
+    }
+}
