@@ -1,0 +1,5 @@
+//! Control allocation: the generic adaptive allocator and its 3-DOF and 14-DOF structures.
+
+pub mod adaptive;
+pub mod fourteen_dof;
+pub mod three_dof;

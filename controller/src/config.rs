@@ -1,0 +1,375 @@
+//! The controller file: gains of the virtual control laws, the adaptive allocation's parameter
+//! groups, actuator limits and the baseline's laws, from TOML.
+//!
+//! Defaults are the thesis' values where it prints them (C.2 for the 3-DOF chapter, C.3 for the
+//! 14-DOF chapter); where it does not (the PI gains of the yaw and traction laws live in its
+//! Simulink model), the files in `controllers/` say what was chosen and why. Loading rejects
+//! unknown keys and impossible values with an error naming the file and the field.
+
+use crate::projection::ProjectionBound;
+use plant::VehicleParams;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+use crate::pi::PiGains;
+
+/// Why a controller file could not be used.
+#[derive(Debug, thiserror::Error)]
+pub enum ControllerConfigError {
+    /// The file could not be read.
+    #[error("{file}: cannot read the controller file: {source}")]
+    Io {
+        /// The file.
+        file: String,
+        /// The reason.
+        source: std::io::Error,
+    },
+    /// Not valid TOML, an unknown or missing key, or a wrong type.
+    #[error("{file}: {message}")]
+    Parse {
+        /// The file.
+        file: String,
+        /// The parser's message with the key and line.
+        message: String,
+    },
+    /// A value is impossible.
+    #[error("{file}: field `{field}`: {reason}")]
+    Invalid {
+        /// The file.
+        file: String,
+        /// Dotted field path.
+        field: String,
+        /// What is wrong and what is allowed.
+        reason: String,
+    },
+    /// The controller's own vehicle model file is wrong.
+    #[error("{file}: field `vehicle`: {source}")]
+    Vehicle {
+        /// The controller file.
+        file: String,
+        /// The vehicle file's error (it names that file).
+        source: plant::ParamsError,
+    },
+}
+
+/// The side-slip guard F_yc = −K_p β − K_d β̇ when |β| ≥ β_th and β β̇ > 0 (3.4, 4.4).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SideSlipGuard {
+    /// K_p [N/rad].
+    pub kp: f64,
+    /// K_d [N s/rad].
+    pub kd: f64,
+    /// β_th is (10 − 7 V_0²/40²) degrees at this V_0 (C.2) [m/s].
+    pub threshold_reference_speed: f64,
+}
+
+impl SideSlipGuard {
+    /// β_threshold [rad].
+    pub fn threshold(&self) -> f64 {
+        let v = self.threshold_reference_speed;
+        (10.0 - 7.0 * v * v / (40.0 * 40.0)).max(0.5).to_radians()
+    }
+}
+
+/// The yaw-rate reference r_ref = δ V/(L + K_us V²) (3.2).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Reference {
+    /// Limit |r_ref| to 0.85 μ g/V, as stability controllers do (off in the thesis).
+    pub friction_limit: bool,
+    /// μ of that limit.
+    pub friction: f64,
+}
+
+/// Actuator limits (not in the thesis; a real car has them, SPEC section 5).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Limits {
+    /// Front steering correction and rear steering angle bound [deg].
+    pub steer_deg: f64,
+    /// Motor torque bound per wheel [N m].
+    pub wheel_torque: f64,
+    /// Friction share of the torque bound: |T_i| ≤ this · μ N_i R with the measured load.
+    pub friction_torque_share: f64,
+    /// Active suspension force bound [N].
+    pub suspension_force: f64,
+}
+
+/// One group of elements of θ: initial value, projection bound and tolerance, rate.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Group {
+    /// θ(0).
+    pub init: f64,
+    /// θ_max (C.2/C.3's `v_*`).
+    pub bound: f64,
+    /// ε, dimensionless (C.2/C.3's `E_*` is ε θ_max: a tenth of the bound).
+    pub tolerance: f64,
+    /// γ (C.2/C.3's `gamma_*`).
+    pub rate: f64,
+}
+
+impl Group {
+    /// The projection bound of the group.
+    pub fn projection(&self) -> ProjectionBound {
+        ProjectionBound {
+            bound: self.bound,
+            tolerance: self.tolerance,
+        }
+    }
+}
+
+/// The groups of θ's elements (SPEC section 5's table).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Groups {
+    /// Each wheel's traction per F_c.
+    pub traction_per_force: Group,
+    /// Each wheel's traction per yaw moment (the sign follows the wheel's side).
+    pub traction_per_moment: Group,
+    /// Front steering correction per yaw moment.
+    pub front_steer_per_moment: Group,
+    /// Rear steering per yaw moment.
+    pub rear_steer_per_moment: Group,
+    /// Front steering correction per lateral force.
+    pub front_steer_per_lateral: Group,
+    /// Rear steering per lateral force.
+    pub rear_steer_per_lateral: Group,
+    /// Suspension forces per roll moment (14-DOF).
+    pub suspension_per_roll: Group,
+    /// Suspension forces per pitch moment (14-DOF).
+    pub suspension_per_pitch: Group,
+    /// Every other element.
+    pub other: Group,
+}
+
+/// The adaptive allocation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Adaptive {
+    /// A_m = am · I (C.2/C.3: −1e7).
+    pub am: f64,
+    /// Q = q · I of the Lyapunov equation (2e7 gives C.2's P = I with A_m = −1e7 I).
+    pub q: f64,
+    /// Adapt θ (false freezes θ at its initial value: the comparator "no adaptation").
+    pub adapt: bool,
+    /// Floor of the tire loads in B_n(t), as a fraction of the static load (14-DOF).
+    pub load_floor_fraction: f64,
+    /// θ's groups.
+    pub groups: Groups,
+}
+
+/// How the baseline steers the rear wheels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RearSteerLaw {
+    /// The zero-side-slip gain K_s(V) of (4.20).
+    ZeroSideSlip,
+    /// A fixed ratio δ_r = K δ_f.
+    Fixed,
+}
+
+/// The baseline controller (sections 3.3, 4.4.1).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Baseline {
+    /// The rear-steer law.
+    pub rear_steer: RearSteerLaw,
+    /// The ratio of the fixed law.
+    pub fixed_ratio: f64,
+    /// PI on pitch for the active suspension (4.22) [N/rad].
+    pub pitch: PiGains,
+    /// PI on roll (4.22) [N/rad].
+    pub roll: PiGains,
+}
+
+/// A controller file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerConfig {
+    /// A name for reports.
+    pub name: String,
+    /// The controller's own model of the car (it may differ from the plant's truth), relative
+    /// to the controller file.
+    pub vehicle: PathBuf,
+    /// Control period [s].
+    pub period: f64,
+    /// Traction PI F_c = PI(F_in − F) (3.1, 4.1) [-].
+    pub traction: PiGains,
+    /// Yaw PI M = PI(r_ref − r) (3.3, 4.2) [N m s/rad].
+    pub yaw: PiGains,
+    /// PI on β added to M_z in the 14-DOF chapter (4.2) [N m/rad]; zero gains disable it.
+    pub side_slip: PiGains,
+    /// The side-slip guard (3.4, 4.4).
+    pub side_slip_guard: SideSlipGuard,
+    /// Yaw-rate reference options.
+    pub reference: Reference,
+    /// Roll moment correction M_x = −PI(φ) (4.3) [N m/rad].
+    pub roll: PiGains,
+    /// Pitch moment correction M_y = −PI(θ) (4.3) [N m/rad].
+    pub pitch: PiGains,
+    /// Actuator limits.
+    pub limits: Limits,
+    /// The adaptive allocation.
+    pub adaptive: Adaptive,
+    /// The baseline.
+    pub baseline: Baseline,
+}
+
+/// A loaded controller file with its vehicle model.
+#[derive(Debug, Clone)]
+pub struct LoadedController {
+    /// The file's contents.
+    pub config: ControllerConfig,
+    /// The controller's model of the car.
+    pub model: VehicleParams,
+}
+
+impl ControllerConfig {
+    /// Reads a controller file and its vehicle model file.
+    pub fn from_file(path: impl AsRef<Path>) -> Result<LoadedController, ControllerConfigError> {
+        let path = path.as_ref();
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| ControllerConfigError::Io {
+            file: file.clone(),
+            source,
+        })?;
+        let config = Self::from_toml_str(&text, &file)?;
+        let vehicle = path
+            .parent()
+            .unwrap_or(Path::new("."))
+            .join(&config.vehicle);
+        let model = VehicleParams::from_file(&vehicle).map_err(|source| {
+            ControllerConfigError::Vehicle {
+                file: file.clone(),
+                source,
+            }
+        })?;
+        Ok(LoadedController { config, model })
+    }
+
+    /// Parses and validates a controller file's text; `file` names it in errors.
+    pub fn from_toml_str(text: &str, file: &str) -> Result<Self, ControllerConfigError> {
+        let c: ControllerConfig =
+            toml::from_str(text).map_err(|e| ControllerConfigError::Parse {
+                file: file.to_string(),
+                message: e.to_string().trim_end().to_string(),
+            })?;
+        c.validate()
+            .map_err(|(field, reason)| ControllerConfigError::Invalid {
+                file: file.to_string(),
+                field,
+                reason,
+            })?;
+        Ok(c)
+    }
+
+    fn validate(&self) -> Result<(), (String, String)> {
+        let positive = |field: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err((
+                    field.to_string(),
+                    format!("must be a positive finite number, got {v}"),
+                ))
+            }
+        };
+        let non_negative = |field: &str, v: f64| {
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                Err((
+                    field.to_string(),
+                    format!("must be zero or positive and finite, got {v}"),
+                ))
+            }
+        };
+        positive("period", self.period)?;
+        if self.period > 0.1 {
+            return Err((
+                "period".into(),
+                format!("must be at most 0.1 s, got {}", self.period),
+            ));
+        }
+        for (name, g) in [
+            ("traction", &self.traction),
+            ("yaw", &self.yaw),
+            ("side_slip", &self.side_slip),
+            ("roll", &self.roll),
+            ("pitch", &self.pitch),
+            ("baseline.pitch", &self.baseline.pitch),
+            ("baseline.roll", &self.baseline.roll),
+        ] {
+            non_negative(&format!("{name}.kp"), g.kp)?;
+            non_negative(&format!("{name}.ki"), g.ki)?;
+            non_negative(&format!("{name}.integral_limit"), g.integral_limit)?;
+        }
+        non_negative("side_slip_guard.kp", self.side_slip_guard.kp)?;
+        non_negative("side_slip_guard.kd", self.side_slip_guard.kd)?;
+        non_negative(
+            "side_slip_guard.threshold_reference_speed",
+            self.side_slip_guard.threshold_reference_speed,
+        )?;
+        positive("reference.friction", self.reference.friction)?;
+        positive("limits.steer_deg", self.limits.steer_deg)?;
+        if self.limits.steer_deg > 30.0 {
+            return Err((
+                "limits.steer_deg".into(),
+                format!("must be at most 30 degrees, got {}", self.limits.steer_deg),
+            ));
+        }
+        positive("limits.wheel_torque", self.limits.wheel_torque)?;
+        positive(
+            "limits.friction_torque_share",
+            self.limits.friction_torque_share,
+        )?;
+        positive("limits.suspension_force", self.limits.suspension_force)?;
+        let a = &self.adaptive;
+        if !(a.am.is_finite() && a.am < 0.0) {
+            return Err((
+                "adaptive.am".into(),
+                format!(
+                    "A_m = am I must be stable: am must be negative, got {}",
+                    a.am
+                ),
+            ));
+        }
+        positive("adaptive.q", a.q)?;
+        positive("adaptive.load_floor_fraction", a.load_floor_fraction)?;
+        let g = &a.groups;
+        for (name, group) in [
+            ("traction_per_force", &g.traction_per_force),
+            ("traction_per_moment", &g.traction_per_moment),
+            ("front_steer_per_moment", &g.front_steer_per_moment),
+            ("rear_steer_per_moment", &g.rear_steer_per_moment),
+            ("front_steer_per_lateral", &g.front_steer_per_lateral),
+            ("rear_steer_per_lateral", &g.rear_steer_per_lateral),
+            ("suspension_per_roll", &g.suspension_per_roll),
+            ("suspension_per_pitch", &g.suspension_per_pitch),
+            ("other", &g.other),
+        ] {
+            let f = |k: &str| format!("adaptive.groups.{name}.{k}");
+            positive(&f("bound"), group.bound)?;
+            positive(&f("tolerance"), group.tolerance)?;
+            non_negative(&f("rate"), group.rate)?;
+            if !(group.init.is_finite() && group.init.abs() <= group.bound) {
+                return Err((
+                    f("init"),
+                    format!(
+                        "must lie within ±bound ({}), got {}",
+                        group.bound, group.init
+                    ),
+                ));
+            }
+        }
+        if !self.baseline.fixed_ratio.is_finite() || self.baseline.fixed_ratio.abs() > 1.0 {
+            return Err((
+                "baseline.fixed_ratio".into(),
+                format!("must be within ±1, got {}", self.baseline.fixed_ratio),
+            ));
+        }
+        Ok(())
+    }
+}
