@@ -70,7 +70,14 @@ pub const WHEEL_GROUPS: [&str; 9] = [
 ];
 
 /// The derived scalar columns that follow the state columns.
-pub const DERIVED_COLUMNS: [&str; 4] = ["side_slip", "ax", "ay", "yaw_acceleration"];
+pub const DERIVED_COLUMNS: [&str; 6] = [
+    "side_slip",
+    "ax",
+    "ay",
+    "yaw_acceleration",
+    "roll_acceleration",
+    "pitch_acceleration",
+];
 
 /// The trace's columns in order: `t`, `step`, the plant's state ([`STATE_NAMES`]), the derived
 /// scalars ([`DERIVED_COLUMNS`]) and the per-wheel groups ([`WHEEL_GROUPS`]).
@@ -171,6 +178,8 @@ impl TraceWriter {
         self.float(t.tires.ax)?;
         self.float(t.tires.ay)?;
         self.float(t.tires.yaw_acceleration)?;
+        self.float(t.tires.roll_acceleration)?;
+        self.float(t.tires.pitch_acceleration)?;
         // The order of WHEEL_GROUPS.
         self.wheels(&t.steer)?;
         self.wheels(&t.wheel_torque)?;
