@@ -27,6 +27,8 @@ pub mod tire;
 pub use fourteen_dof::{FourteenDof, TireModel};
 pub use linear::{LinearFourteenDof, LinearThreeDof};
 pub use params::{ParamsError, VehicleParams};
-pub use plant::{Effectiveness, ModelKind, Plant, PlantBuildError, PlantConfig, StepError};
+pub use plant::{
+    Effectiveness, ModelKind, Plant, PlantBuildError, PlantConfig, StepError, StepFailure,
+};
 pub use signals::{PlantInput, SensorMeasurement, TireState, TruthState};
 pub use three_dof::ThreeDof;

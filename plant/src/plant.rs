@@ -120,16 +120,56 @@ pub enum PlantBuildError {
     },
 }
 
-/// A step failed: the model's state turned non-finite.
+/// Why a step failed.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
-#[error("step {step} (t = {time} s): {source}")]
+pub enum StepFailure {
+    /// A state turned non-finite (NaN or infinite).
+    #[error(transparent)]
+    NonFinite(#[from] NonFiniteState),
+    /// A state left the range in which the model means anything: the integration diverged or
+    /// the inputs are beyond what the model describes.
+    #[error(
+        "state `{variable}` = {value:e} left the model's range of ±{limit} (the integration \
+         diverged, or the inputs are beyond what the model describes)"
+    )]
+    OutOfRange {
+        /// The state's name.
+        variable: &'static str,
+        /// Its value.
+        value: f64,
+        /// The bound it crossed.
+        limit: f64,
+    },
+}
+
+/// A step failed: the model's state turned non-finite or left its range.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error("step {step} (t = {time:.6} s): {source}")]
 pub struct StepError {
     /// The index of the step that failed.
     pub step: u64,
     /// Simulated time at the start of the failed step [s].
     pub time: f64,
-    /// Which state variable.
-    pub source: NonFiniteState,
+    /// What went wrong, naming the state variable.
+    pub source: StepFailure,
+}
+
+/// Ranges beyond which a state means nothing for a road vehicle: speeds above 300 m/s, yaw rates
+/// above 50 rad/s, wheel speeds above 3000 rad/s, body angles above 1.2 rad (a car on its side),
+/// heights above 2 m. A state there is reported instead of integrated on into overflow, so the
+/// error names the variable that diverged rather than whichever turned NaN first.
+fn range_of(i: usize) -> f64 {
+    match i {
+        idx::VX | idx::VY => 300.0,
+        idx::R => 50.0,
+        idx::THETA | idx::PHI => 1.2,
+        idx::THETAD | idx::PHID => 100.0,
+        idx::Z | idx::ZD => 2.0,
+        i if (idx::OMEGA..idx::OMEGA + WHEELS).contains(&i) => 3000.0,
+        i if (idx::ZU..idx::ZU + WHEELS).contains(&i) => 2.0,
+        i if (idx::ZUD..idx::ZUD + WHEELS).contains(&i) => 100.0,
+        _ => f64::INFINITY,
+    }
 }
 
 /// Per-actuator effectiveness factors Λ (1 = healthy): the plant's secret.
@@ -294,6 +334,8 @@ impl Plant {
     ///
     /// On error the state is left as it was before the step, so what was recorded stays valid.
     pub fn step(&mut self, input: &PlantInput) -> Result<(), StepError> {
+        let before_state = self.state();
+        let before_actuation = self.actuation;
         let e = &self.effectiveness;
         let mut steer = [0.0; WHEELS];
         for i in 0..WHEELS {
@@ -317,11 +359,29 @@ impl Plant {
             Model::LinearThree(m, x) => advance(m.as_ref(), x, u, dt, n, &mut scratch),
             Model::LinearFourteen(m, x) => advance(m.as_ref(), x, u, dt, n, &mut scratch),
         };
-        result.map_err(|source| StepError {
-            step: self.step_index,
-            time: self.time,
-            source,
-        })?;
+        let failure = match result {
+            Err(e) => Some(StepFailure::NonFinite(e)),
+            Ok(()) => {
+                let s = self.state();
+                (0..STATE_LEN).find(|&i| s[i].abs() > range_of(i)).map(|i| {
+                    StepFailure::OutOfRange {
+                        variable: crate::signals::STATE_NAMES[i],
+                        value: s[i],
+                        limit: range_of(i),
+                    }
+                })
+            }
+        };
+        if let Some(source) = failure {
+            // Leave the plant as it was before the step: state, actuation and outputs.
+            self.actuation = before_actuation;
+            self.set_state(&before_state);
+            return Err(StepError {
+                step: self.step_index,
+                time: self.time,
+                source,
+            });
+        }
         self.step_index += 1;
         self.time = self.step_index as f64 * self.config.step;
         self.refresh_outputs();
@@ -452,43 +512,64 @@ fn check_stability(p: &VehicleParams, c: &PlantConfig, h: f64) -> Result<(), Pla
                 * load,
         ),
     };
-    let mut modes: Vec<(&'static str, f64, &'static str)> = Vec::new();
     let low = &p.low_speed;
-    match c.model {
-        ModelKind::FourteenDof => {
-            modes.push((
+    let a = p.geometry.a().max(p.b());
+    let ku = p
+        .suspension
+        .front_tire_stiffness
+        .max(p.suspension.rear_tire_stiffness);
+    let ks = p.suspension.front_spring.max(p.suspension.rear_spring);
+    // An undamped oscillator is stable for h ω < 2.83; the real-axis margin is stricter.
+    let wheel_hop = (
+        "wheel hop",
+        ((ku + ks) / p.mass.unsprung).sqrt(),
+        "the unsprung mass or lower the tire stiffness",
+    );
+    let lateral = |speed: f64, mass: f64| 4.0 * ky / speed * (1.0 / mass + a * a / p.inertia.yaw);
+    // The linear models' slips divide by V_0 where the nonlinear ones divide by their floors.
+    let v0 = c
+        .linearization_speed
+        .unwrap_or(c.initial_speed)
+        .abs()
+        .max(1e-3);
+    let modes: Vec<(&'static str, f64, &'static str)> = match c.model {
+        ModelKind::FourteenDof => vec![
+            (
                 "wheel slip and brake dynamics at standstill",
                 r * r * kx / (iw * low.slip_speed) + low.max_brake_torque / (iw * low.wheel_speed),
                 "low_speed.slip_speed or low_speed.wheel_speed, or lower low_speed.max_brake_torque",
-            ));
-            let a = p.geometry.a().max(p.b());
-            modes.push((
+            ),
+            (
                 "lateral tire dynamics at standstill",
-                4.0 * ky / low.slip_angle_speed * (1.0 / p.total_mass() + a * a / p.inertia.yaw),
+                lateral(low.slip_angle_speed, p.total_mass()),
                 "low_speed.slip_angle_speed",
-            ));
-            let ku = p
-                .suspension
-                .front_tire_stiffness
-                .max(p.suspension.rear_tire_stiffness);
-            let ks = p.suspension.front_spring.max(p.suspension.rear_spring);
-            // An undamped oscillator is stable for h ω < 2.83; the real-axis margin is stricter.
-            modes.push((
-                "wheel hop",
-                ((ku + ks) / p.mass.unsprung).sqrt(),
-                "the unsprung mass or lower the tire stiffness",
-            ));
-        }
-        ModelKind::ThreeDof => {
-            let a = p.geometry.a().max(p.b());
-            modes.push((
-                "lateral tire dynamics at standstill",
-                4.0 * ky / low.slip_angle_speed * (1.0 / p.mass.sprung + a * a / p.inertia.yaw),
-                "low_speed.slip_angle_speed",
-            ));
-        }
-        ModelKind::LinearThreeDof | ModelKind::LinearFourteenDof => {}
-    }
+            ),
+            wheel_hop,
+        ],
+        ModelKind::ThreeDof => vec![(
+            "lateral tire dynamics at standstill",
+            lateral(low.slip_angle_speed, p.mass.sprung),
+            "low_speed.slip_angle_speed",
+        )],
+        ModelKind::LinearFourteenDof => vec![
+            (
+                "linear wheel slip dynamics, R² C_λ N/(I_w V_0)",
+                r * r * kx / (iw * v0),
+                "the linearization speed",
+            ),
+            (
+                "linear lateral dynamics",
+                lateral(v0, p.total_mass()),
+                "the linearization speed",
+            ),
+            wheel_hop,
+        ],
+        ModelKind::LinearThreeDof => vec![(
+            "linear lateral dynamics",
+            lateral(v0, p.mass.sprung),
+            "the linearization speed",
+        )],
+    };
     for (mode, rate, remedy) in modes {
         let product = h * rate;
         if product > RK4_REAL_LIMIT {

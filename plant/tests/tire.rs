@@ -140,7 +140,11 @@ proptest! {
         prop_assert!(f.lateral.abs() <= lat.peak() * (1.0 + 1e-12));
         // Adding lateral slip never raises the longitudinal force, and vice versa: the secant
         // F(s)/s of a magic-formula curve does not grow with s. 1e-9 of the peak is rounding.
-        prop_assert!(f.longitudinal.abs() <= lon.force(kappa).abs() + 1e-9 * lon.peak());
-        prop_assert!(f.lateral.abs() <= lat.force(alpha).abs() + 1e-9 * lat.peak());
+        // This needs E <= 1; C.4's E = b6 Fz² + b7 Fz + b8 exceeds 1 above about 11 kN (three
+        // times a static load), where the curve turns back at large slip: check up to 8 kN.
+        if fz <= 8000.0 {
+            prop_assert!(f.longitudinal.abs() <= lon.force(kappa).abs() + 1e-9 * lon.peak());
+            prop_assert!(f.lateral.abs() <= lat.force(alpha).abs() + 1e-9 * lat.peak());
+        }
     }
 }

@@ -376,3 +376,48 @@ fn an_unstable_sub_step_is_refused_with_the_remedy() {
     };
     assert!(plant::Plant::new(&thesis(), &cfg).is_ok());
 }
+
+#[test]
+fn a_diverging_state_stops_with_its_name_before_it_overflows() {
+    // An oversteering car (rear cornering coefficient cut to a third) in the linear 3-DOF model
+    // above its critical speed √(−L/K_us) ≈ 12 m/s: the linear lateral mode is unstable, so
+    // V_y grows exponentially until it leaves the model's range, where the plant stops.
+    let mut par = thesis();
+    par.tire.linear.rear_cornering = 4.0;
+    let cfg = plant::PlantConfig {
+        model: ModelKind::LinearThreeDof,
+        initial_speed: 30.0,
+        ..plant::PlantConfig::default()
+    };
+    let mut p = plant::Plant::new(&par, &cfg).unwrap();
+    let steer = front_steer(0.01);
+    let err = loop {
+        if let Err(e) = p.step(&steer) {
+            break e;
+        }
+        assert!(p.time() < 60.0, "the unstable car never diverged");
+    };
+    let msg = err.to_string();
+    assert!(msg.contains("`vy`") || msg.contains("`yaw_rate`"), "{msg}");
+    assert!(
+        matches!(err.source, plant::StepFailure::OutOfRange { .. }),
+        "{msg}"
+    );
+    // The plant is left as it was before the failed step.
+    assert_eq!(p.step_index(), err.step);
+    assert!(p.state().iter().all(|v| v.is_finite()));
+}
+
+#[test]
+fn linear_models_refuse_a_step_their_slip_dynamics_cannot_take() {
+    // The linear 14-DOF wheel-slip mode R² C_λ N/(I_w V_0) is about 220 1/s at 22 m/s: a 20 ms
+    // step (h λ ≈ 4.4) is beyond RK4's stability and must be refused, not run into NaN.
+    let cfg = plant::PlantConfig {
+        model: ModelKind::LinearFourteenDof,
+        initial_speed: 22.0,
+        step: 0.02,
+        ..plant::PlantConfig::default()
+    };
+    let err = plant::Plant::new(&thesis(), &cfg).unwrap_err().to_string();
+    assert!(err.contains("linear wheel slip"), "{err}");
+}

@@ -72,7 +72,7 @@ pub enum RunError {
         /// The scenario file.
         file: String,
         /// The plant's error, naming the step and the state variable.
-        source: StepError,
+        source: Box<StepError>,
         /// Rows written to the trace.
         rows: u64,
         /// The trace file.
@@ -142,7 +142,7 @@ pub fn run(scenario: &Scenario, out_dir: &Path) -> Result<RunReport, RunError> {
                 let message = source.to_string();
                 let error = RunError::Step {
                     file: file.clone(),
-                    source,
+                    source: Box::new(source),
                     rows: 0,
                     trace: trace_path.display().to_string(),
                     summary: summary_path.display().to_string(),

@@ -382,22 +382,30 @@ fn a_plant_build_error_names_the_scenario() {
 
 #[test]
 fn a_failed_step_keeps_what_was_recorded() {
-    // The linearized 14-DOF model at a 20 ms step: its wheel-slip mode, R² C_λ N/(I_w V_0) ≈
-    // 220 1/s at 22 m/s, is beyond RK4's stability limit (the plant checks no mode of the
-    // linear models), so the state grows until it overflows.
+    // An oversteering car (rear cornering coefficient cut to a third) in the linear 3-DOF
+    // model at 30 m/s, far above its critical speed of about 12 m/s: the lateral mode is
+    // unstable, V_y grows exponentially and leaves the model's range, where the plant stops.
     let dir = tempfile::tempdir().unwrap();
+    let vehicle = std::fs::read_to_string(vehicle_path())
+        .unwrap()
+        .replace("rear_cornering = 12.603", "rear_cornering = 4.0");
+    let vehicle_file = dir.path().join("oversteer.toml");
+    std::fs::write(&vehicle_file, vehicle).unwrap();
     let text = format!(
-        "name = \"diverges\"\nmodel = \"linear_fourteen_dof\"\nvehicle = {:?}\n\
-         initial_speed = 22.0\nduration = 20.0\nstep = 0.02\nrecord_every = 7\n\
-         [steering]\nkind = \"step\"\namplitude_deg = 1.0\nstart = 0.0\n",
-        vehicle_path()
+        "name = \"diverges\"\nmodel = \"linear_three_dof\"\nvehicle = {:?}\n\
+         initial_speed = 30.0\nduration = 60.0\nstep = 0.001\nrecord_every = 7\n\
+         [steering]\nkind = \"step\"\namplitude_deg = 0.5\nstart = 0.0\n",
+        vehicle_file
     );
     let path = dir.path().join("diverges.toml");
     std::fs::write(&path, text).unwrap();
     let out = dir.path().join("out");
     let o = run_to(&path, &out);
     let err = assert_clean_failure(&o);
-    assert!(err.contains("became"), "{err}");
+    assert!(
+        err.contains("left the model's range") && err.contains("step "),
+        "{err}"
+    );
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["completed"], false);
@@ -407,7 +415,7 @@ fn a_failed_step_keeps_what_was_recorded() {
         summary["error"]
     );
     let done = summary["steps_completed"].as_u64().unwrap();
-    assert!(done > 0 && done < 1000, "{done}");
+    assert!(done > 0 && done < 60_000, "{done}");
     // Every 7th step, the initial state, and the last good state.
     let trace = std::fs::read_to_string(out.join("trace.csv")).unwrap();
     let rows = trace.lines().count() as u64 - 1;
