@@ -19,6 +19,7 @@ use crate::run::{self, RunError};
 use crate::scenario::{Scenario, ScenarioError};
 use crate::tire_curve::{CurveKind, TireCurve, TireCurveError};
 use clap::{Args, Parser, Subcommand};
+use controller::ControllerKind;
 use plant::{ParamsError, VehicleParams};
 use std::io::Write;
 use std::path::PathBuf;
@@ -37,7 +38,8 @@ pub struct Cli {
 pub enum Command {
     /// Print a pure-slip magic-formula tire curve as CSV (`slip,force`) on stdout.
     Tire(TireArgs),
-    /// Run a scenario open-loop; write trace.csv, summary.json and timing.json.
+    /// Run a scenario (open-loop or with a controller); write trace.csv, summary.json and
+    /// timing.json.
     Run(RunArgs),
 }
 
@@ -75,6 +77,13 @@ pub struct RunArgs {
     /// replaced).
     #[arg(long)]
     pub out: PathBuf,
+    /// Use this controller instead of the scenario's: adaptive, baseline or none.
+    #[arg(long)]
+    pub controller: Option<String>,
+    /// Run plant and controller in this one process (the only runtime so far; the multi-process
+    /// lock-step runtime will become the default).
+    #[arg(long)]
+    pub in_process: bool,
 }
 
 /// Why a command failed.
@@ -86,6 +95,9 @@ pub enum CliError {
     /// The vehicle file of `tire --vehicle` is not usable (the error names the file).
     #[error(transparent)]
     Vehicle(#[from] ParamsError),
+    /// A command-line value is not usable.
+    #[error("{0}")]
+    Controller(String),
     /// Standard output could not be written.
     #[error("cannot write to standard output: {0}")]
     Stdout(std::io::Error),
@@ -127,24 +139,37 @@ fn tire(args: TireArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
 }
 
 fn run_scenario(args: RunArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
-    let scenario = Scenario::from_file(&args.scenario)?;
+    let mut scenario = Scenario::from_file(&args.scenario)?;
+    if let Some(name) = &args.controller {
+        let kind = ControllerKind::from_name(name).ok_or_else(|| {
+            CliError::Controller(format!(
+                "--controller must be adaptive, baseline or none, got \"{name}\""
+            ))
+        })?;
+        scenario = scenario.with_controller(kind)?;
+    }
     let report = run::run(&scenario, &args.out)?;
     let s = &report.summary;
     let t = &report.timing;
     // The report line is a courtesy: a closed stdout must not turn a good run into a failure.
     let _ = writeln!(
         stdout,
-        "{}: {} of {} steps ({} model, {} s simulated) in {:.3} s wall ({:.0} steps/s); \
-         {} trace rows in {}",
+        "{}: {} of {} steps ({} model, {} controller, {} s simulated) in {:.3} s wall ({:.0} \
+         steps/s); {} trace rows in {}; spun: {}, yaw-rate RMS error {:.4} rad/s, max lateral \
+         deviation {:.2} m",
         s.scenario,
         s.steps_completed,
         s.steps,
         s.model,
+        s.controller,
         s.final_time,
         t.wall_time_s,
         t.steps_per_second,
         s.trace_rows,
         report.out_dir.display(),
+        s.spun,
+        s.yaw_rate_rms_error,
+        s.max_lateral_deviation_m,
     );
     Ok(())
 }

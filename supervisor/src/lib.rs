@@ -26,6 +26,7 @@
 #![warn(missing_docs)]
 
 pub mod cli;
+pub mod closed_loop;
 pub mod profile;
 pub mod record;
 pub mod run;

@@ -79,8 +79,51 @@ pub const DERIVED_COLUMNS: [&str; 6] = [
     "pitch_acceleration",
 ];
 
+/// The closed-loop columns that end every row: the driver's request and reference, the
+/// virtual control demanded and estimated as produced ([F_c, M_z, F_yc, M_y, M_x]), the
+/// allocated actuators and ‖θ‖.
+pub const LOOP_COLUMNS: [&str; 33] = [
+    "driver_steer",
+    "driver_drive_torque",
+    "driver_brake_torque",
+    "yaw_rate_ref",
+    "yaw_ref",
+    "x_ref",
+    "y_ref",
+    "lateral_deviation",
+    "v_traction_force",
+    "v_yaw_moment",
+    "v_lateral_force",
+    "v_pitch_moment",
+    "v_roll_moment",
+    "produced_traction_force",
+    "produced_yaw_moment",
+    "produced_lateral_force",
+    "produced_pitch_moment",
+    "produced_roll_moment",
+    "alloc_steer_1",
+    "alloc_steer_2",
+    "alloc_steer_3",
+    "alloc_steer_4",
+    "alloc_torque_1",
+    "alloc_torque_2",
+    "alloc_torque_3",
+    "alloc_torque_4",
+    "alloc_suspension_1",
+    "alloc_suspension_2",
+    "alloc_suspension_3",
+    "alloc_suspension_4",
+    "theta_norm",
+    "event_index",
+    "controller_step",
+];
+
+/// The closed-loop values of one row, in the order of [`LOOP_COLUMNS`].
+pub type LoopRow = [f64; LOOP_COLUMNS.len()];
+
 /// The trace's columns in order: `t`, `step`, the plant's state ([`STATE_NAMES`]), the derived
-/// scalars ([`DERIVED_COLUMNS`]) and the per-wheel groups ([`WHEEL_GROUPS`]).
+/// scalars ([`DERIVED_COLUMNS`]), the per-wheel groups ([`WHEEL_GROUPS`]) and the closed loop
+/// ([`LOOP_COLUMNS`]).
 pub fn trace_columns() -> Vec<String> {
     let mut c: Vec<String> = vec!["t".into(), "step".into()];
     c.extend(STATE_NAMES.iter().map(|s| s.to_string()));
@@ -88,6 +131,7 @@ pub fn trace_columns() -> Vec<String> {
     for g in WHEEL_GROUPS {
         c.extend((1..=WHEELS).map(|i| format!("{g}_{i}")));
     }
+    c.extend(LOOP_COLUMNS.iter().map(|s| s.to_string()));
     c
 }
 
@@ -167,7 +211,7 @@ impl TraceWriter {
         Ok(())
     }
 
-    fn row(&mut self, t: &TruthState) -> csv::Result<()> {
+    fn row(&mut self, t: &TruthState, extra: &LoopRow) -> csv::Result<()> {
         self.float(t.time)?;
         let mut digits = [0u8; 20];
         self.csv.write_field(format_u64(t.step, &mut digits))?;
@@ -190,12 +234,20 @@ impl TraceWriter {
         self.wheels(&t.tires.fz)?;
         self.wheels(&t.tires.slip_ratio)?;
         self.wheels(&t.tires.slip_angle)?;
+        for v in extra {
+            self.float(*v)?;
+        }
         self.csv.write_record(None::<&[u8]>)
     }
 
-    /// Appends one row.
+    /// Appends one row with the closed-loop values zero (an open-loop row).
     pub fn write(&mut self, t: &TruthState) -> Result<(), RecordError> {
-        self.row(t).map_err(|e| self.error(e))?;
+        self.write_loop(t, &[0.0; LOOP_COLUMNS.len()])
+    }
+
+    /// Appends one row with its closed-loop values.
+    pub fn write_loop(&mut self, t: &TruthState, extra: &LoopRow) -> Result<(), RecordError> {
+        self.row(t, extra).map_err(|e| self.error(e))?;
         self.rows += 1;
         Ok(())
     }

@@ -30,12 +30,16 @@
 //! assert_eq!(report.summary.trace_rows, 6); // t = 0, 0.1, ..., 0.5
 //! ```
 
+use crate::closed_loop::{self, Tracker};
+use crate::record::{LOOP_COLUMNS, LoopRow};
 use crate::record::{
     RecordError, SUMMARY_FILE, TIMING_FILE, TRACE_FILE, Timing, TraceWriter, write_json,
 };
 use crate::scenario::Scenario;
+use crate::summary::LoopFacts;
 use crate::summary::{Extremes, RunFacts, Summary};
-use plant::{Plant, PlantBuildError, StepError};
+use controller::{Controller, ControllerBuildError, DriverOnly, DriverRequest, Telemetry};
+use plant::{Plant, PlantBuildError, PlantInput, StepError};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -51,6 +55,14 @@ pub enum RunError {
         fields: &'static str,
         /// The plant's reason.
         source: PlantBuildError,
+    },
+    /// The controller could not be built.
+    #[error("{file}: field `controller_file`: {source}")]
+    Controller {
+        /// The scenario file.
+        file: String,
+        /// The controller's reason.
+        source: ControllerBuildError,
     },
     /// The output directory could not be created.
     #[error("{dir}: cannot create the output directory: {source}")]
@@ -113,6 +125,30 @@ pub fn run(scenario: &Scenario, out_dir: &Path) -> Result<RunReport, RunError> {
             source,
         }
     })?;
+    let spec = &scenario.closed_loop;
+    let mut control: Box<dyn Controller + Send> = match &spec.loaded {
+        Some(loaded) => controller::build(
+            spec.controller,
+            closed_loop::chapter(scenario.model),
+            loaded,
+        )
+        .map_err(|source| RunError::Controller {
+            file: file.clone(),
+            source,
+        })?,
+        None => Box::new(DriverOnly),
+    };
+    let ratio = scenario.control_ratio();
+    let reference_vehicle = spec.loaded.as_ref().map_or(&scenario.vehicle, |l| &l.model);
+    let mut tracker = Tracker::new(reference_vehicle, scenario.model, spec.obstacle);
+    let driver_at = |t: f64| {
+        let (brake, drive) = scenario.profiles.pedal.torques(t);
+        DriverRequest {
+            front_steer: scenario.profiles.steering.angle(t),
+            drive_torque: drive,
+            brake_torque: brake,
+        }
+    };
     std::fs::create_dir_all(out_dir).map_err(|source| RunError::OutputDir {
         dir: out_dir.display().to_string(),
         source,
@@ -125,8 +161,20 @@ pub fn run(scenario: &Scenario, out_dir: &Path) -> Result<RunReport, RunError> {
     let mut extremes = Extremes::default();
     let mut truth = plant.truth();
     extremes.observe(&truth);
+    let mut driver = driver_at(0.0);
+    tracker.start(&truth, driver.front_steer);
+    let mut next_event = 0;
+    let mut controller_steps = 0u64;
+    let mut input = PlantInput::default();
+    let mut row = loop_row(
+        &driver,
+        &tracker,
+        &Telemetry::default(),
+        next_event,
+        controller_steps,
+    );
     let mut failure: Option<(RunError, String)> = None;
-    let mut recorded = match trace.write(&truth) {
+    let mut recorded = match trace.write_loop(&truth, &row) {
         Ok(()) => Some(0),
         Err(e) => {
             let message = e.to_string();
@@ -137,7 +185,13 @@ pub fn run(scenario: &Scenario, out_dir: &Path) -> Result<RunReport, RunError> {
     let mut done = 0;
     if failure.is_none() {
         for k in 0..scenario.steps {
-            let input = scenario.profiles.input(k as f64 * scenario.step);
+            let t = k as f64 * scenario.step;
+            next_event = spec.apply_events(&mut plant, t, next_event);
+            driver = driver_at(t);
+            if k.is_multiple_of(ratio) {
+                input = control.control(&plant.measurement(), &driver);
+                controller_steps += 1;
+            }
             if let Err(source) = plant.step(&input) {
                 let message = source.to_string();
                 let error = RunError::Step {
@@ -153,8 +207,16 @@ pub fn run(scenario: &Scenario, out_dir: &Path) -> Result<RunReport, RunError> {
             done = k + 1;
             truth = plant.truth();
             extremes.observe(&truth);
+            tracker.step(&truth, driver.front_steer, scenario.step);
+            row = loop_row(
+                &driver,
+                &tracker,
+                &control.telemetry(),
+                next_event,
+                controller_steps,
+            );
             if done.is_multiple_of(scenario.record_every) || done == scenario.steps {
-                if let Err(e) = trace.write(&truth) {
+                if let Err(e) = trace.write_loop(&truth, &row) {
                     let message = e.to_string();
                     failure = Some((e.into(), message));
                     break;
@@ -166,7 +228,7 @@ pub fn run(scenario: &Scenario, out_dir: &Path) -> Result<RunReport, RunError> {
     // A failed step leaves the plant at the last good state: make sure the trace ends with it.
     if matches!(failure, Some((RunError::Step { .. }, _))) && recorded != Some(done) {
         // A write error here is reported by the flush below, or drowned by the step error.
-        let _ = trace.write(&truth);
+        let _ = trace.write_loop(&truth, &row);
     }
     let rows = trace.rows();
     let flushed = trace.finish();
@@ -191,7 +253,26 @@ pub fn run(scenario: &Scenario, out_dir: &Path) -> Result<RunReport, RunError> {
         initial_speed: scenario.initial_speed,
     };
     let message = failure.as_ref().map(|(_, m)| m.clone());
-    let summary = Summary::new(&facts, &extremes, &truth, done, rows, message);
+    let closed = LoopFacts {
+        controller: spec.controller.name().to_string(),
+        controller_file: spec
+            .controller_file
+            .as_ref()
+            .map(|p| p.display().to_string()),
+        adaptation: spec.controller == controller::ControllerKind::Adaptive
+            && spec
+                .loaded
+                .as_ref()
+                .is_some_and(|l| l.config.adaptive.adapt),
+        spun: tracker.spun,
+        yaw_rate_rms_error: tracker.yaw_rate_rms_error(),
+        max_lateral_deviation_m: tracker.max_lateral_deviation,
+        max_abs_heading_error: tracker.max_heading_error,
+        obstacle_cleared: tracker.obstacle_cleared(),
+        final_theta_norm: control.telemetry().theta_norm,
+        events_applied: next_event,
+    };
+    let summary = Summary::new(&facts, &extremes, &truth, done, rows, message, &closed);
     let simulated = truth.time;
     let timing = Timing {
         wall_time_s: wall,
@@ -212,4 +293,30 @@ pub fn run(scenario: &Scenario, out_dir: &Path) -> Result<RunReport, RunError> {
             out_dir: out_dir.to_path_buf(),
         }),
     }
+}
+
+/// The closed-loop values of a trace row ([`LOOP_COLUMNS`]).
+fn loop_row(
+    driver: &DriverRequest,
+    tracker: &Tracker,
+    telemetry: &Telemetry,
+    events: usize,
+    controller_steps: u64,
+) -> LoopRow {
+    let mut row = [0.0; LOOP_COLUMNS.len()];
+    row[0] = driver.front_steer;
+    row[1] = driver.drive_torque;
+    row[2] = driver.brake_torque;
+    row[3] = tracker.yaw_rate_ref;
+    row[4] = tracker.yaw_ref;
+    row[5] = tracker.x_ref;
+    row[6] = tracker.y_ref;
+    row[7] = tracker.lateral_deviation;
+    row[8..13].copy_from_slice(&telemetry.virtual_demand);
+    row[13..18].copy_from_slice(&telemetry.virtual_produced);
+    row[18..30].copy_from_slice(&telemetry.actuators);
+    row[30] = telemetry.theta_norm;
+    row[31] = events as f64;
+    row[32] = controller_steps as f64;
+    row
 }

@@ -6,7 +6,7 @@
 //! field and the reason, and says what is allowed. Paths inside the file (the vehicle) are taken
 //! relative to the scenario file's own directory, so a scenario runs the same from anywhere.
 //!
-//! The run is open-loop today; a `controller` key will join the format when controllers do.
+//! The closed loop (controller, events, obstacle) is read by [`crate::closed_loop`].
 //!
 //! # Examples
 //! ```
@@ -37,7 +37,9 @@
 //! );
 //! ```
 
+use crate::closed_loop::{self, EventTable, LoopSpec, Obstacle};
 use crate::profile::{Pedal, PedalSegment, Profiles, Steering};
+use controller::ControllerKind;
 use plant::{ModelKind, ParamsError, PlantConfig, TireModel, VehicleParams};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -118,6 +120,11 @@ struct ScenarioFile {
     steering: Option<SteeringTable>,
     #[serde(default)]
     pedal: Vec<PedalTable>,
+    controller: Option<String>,
+    controller_file: Option<PathBuf>,
+    #[serde(default)]
+    event: Vec<EventTable>,
+    obstacle: Option<Obstacle>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -191,6 +198,8 @@ pub struct Scenario {
     pub steps: u64,
     /// The driver's inputs.
     pub profiles: Profiles,
+    /// The controller, the events and the obstacle.
+    pub closed_loop: LoopSpec,
 }
 
 /// The fields of a scenario that are checked before its vehicle is loaded.
@@ -281,6 +290,14 @@ impl Scenario {
         };
         let base = file.parent().unwrap_or(Path::new(""));
         let vehicle_file = base.join(&raw.vehicle);
+        let events = closed_loop::events(&raw.event, raw.duration.abs()).map_err(invalid)?;
+        let obstacle = closed_loop::obstacle(raw.obstacle).map_err(invalid)?;
+        let (controller, controller_file, loaded) = closed_loop::controller(
+            &name,
+            base,
+            raw.controller.as_deref(),
+            raw.controller_file.as_deref(),
+        )?;
         let checked = Self::check_fields(raw).map_err(invalid)?;
 
         let vehicle = match VehicleParams::from_file(&vehicle_file) {
@@ -312,9 +329,61 @@ impl Scenario {
             linearization_speed: checked.linearization_speed,
             steps: checked.steps,
             profiles: checked.profiles,
+            closed_loop: LoopSpec {
+                controller,
+                controller_file,
+                loaded,
+                events,
+                obstacle,
+            },
         };
         scenario.check_against_vehicle().map_err(invalid)?;
+        scenario.check_controller_period().map_err(invalid)?;
         Ok(scenario)
+    }
+
+    /// Replaces the scenario's controller (the command line's `--controller`).
+    pub fn with_controller(mut self, kind: ControllerKind) -> Result<Self, ScenarioError> {
+        if kind != ControllerKind::None && self.closed_loop.loaded.is_none() {
+            return Err(ScenarioError::Invalid {
+                file: self.file.display().to_string(),
+                field: "controller_file".into(),
+                reason: format!(
+                    "--controller {} needs a controller file in the scenario, e.g. \
+                     controller_file = \"../controllers/fourteen_dof.toml\"",
+                    kind.name()
+                ),
+            });
+        }
+        self.closed_loop.controller = kind;
+        Ok(self)
+    }
+
+    /// Plant steps per control period: the controller file's period, or 1 for the driver
+    /// alone (whose request then reaches the plant at every step, as in an open-loop run).
+    pub fn control_ratio(&self) -> u64 {
+        match (&self.closed_loop.loaded, self.closed_loop.controller) {
+            (_, ControllerKind::None) | (None, _) => 1,
+            (Some(l), _) => (l.config.period / self.step).round().max(1.0) as u64,
+        }
+    }
+
+    /// The controller's period must be a whole number of plant steps.
+    fn check_controller_period(&self) -> Result<(), FieldError> {
+        if let Some(l) = &self.closed_loop.loaded {
+            let ratio = l.config.period / self.step;
+            if ratio.round() < 1.0 || (ratio - ratio.round()).abs() > 1e-9 * ratio {
+                return Err(invalid(
+                    "controller_file",
+                    format!(
+                        "the controller's period of {} s is not a whole number of plant steps of \
+                         {} s: make the step divide the period",
+                        l.config.period, self.step
+                    ),
+                ));
+            }
+        }
+        Ok(())
     }
 
     /// Checks every field that does not need the vehicle.

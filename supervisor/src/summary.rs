@@ -211,6 +211,51 @@ pub struct Summary {
     pub max_tire_load_wheel: usize,
     /// Whether a wheel left the ground (a load of 0 N) at some step.
     pub wheel_lift: bool,
+    /// The controller (`adaptive`, `baseline`, `none`).
+    pub controller: String,
+    /// The controller file, or `null`.
+    pub controller_file: Option<String>,
+    /// Whether the controller's θ adapted (`false` for a frozen θ and for controllers without).
+    pub adaptation: bool,
+    /// |β| above 15° at any time, or the heading more than 45° off the reference.
+    pub spun: bool,
+    /// √(mean (r − r_ref)²) over the run [rad/s].
+    pub yaw_rate_rms_error: f64,
+    /// max |offset from the driver's reference path| \[m\] (see `closed_loop`).
+    pub max_lateral_deviation_m: f64,
+    /// max |ψ − ψ_ref| \[deg\].
+    pub max_abs_heading_error_deg: f64,
+    /// Whether the car stayed clear of the obstacle; `null` without one.
+    pub obstacle_cleared: Option<bool>,
+    /// ‖θ‖ at the end (0 without θ).
+    pub final_theta_norm: f64,
+    /// Events that acted.
+    pub events_applied: usize,
+}
+
+/// The closed-loop part of a summary.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoopFacts {
+    /// Controller name.
+    pub controller: String,
+    /// Controller file.
+    pub controller_file: Option<String>,
+    /// Whether θ adapted.
+    pub adaptation: bool,
+    /// Spun.
+    pub spun: bool,
+    /// Yaw-rate RMS error [rad/s].
+    pub yaw_rate_rms_error: f64,
+    /// Max lateral deviation [m].
+    pub max_lateral_deviation_m: f64,
+    /// Max heading error [rad].
+    pub max_abs_heading_error: f64,
+    /// Obstacle cleared.
+    pub obstacle_cleared: Option<bool>,
+    /// Final ‖θ‖.
+    pub final_theta_norm: f64,
+    /// Events applied.
+    pub events_applied: usize,
 }
 
 /// What a summary is made of besides the extremes.
@@ -245,6 +290,7 @@ impl Summary {
         steps_completed: u64,
         trace_rows: u64,
         error: Option<String>,
+        closed: &LoopFacts,
     ) -> Self {
         let s = &last.state;
         let e = extremes;
@@ -286,6 +332,16 @@ impl Summary {
             max_tire_load: e.max_tire_load,
             max_tire_load_wheel: e.max_tire_load_wheel,
             wheel_lift: e.min_tire_load <= 0.0,
+            controller: closed.controller.clone(),
+            controller_file: closed.controller_file.clone(),
+            adaptation: closed.adaptation,
+            spun: closed.spun,
+            yaw_rate_rms_error: closed.yaw_rate_rms_error,
+            max_lateral_deviation_m: closed.max_lateral_deviation_m,
+            max_abs_heading_error_deg: closed.max_abs_heading_error.to_degrees(),
+            obstacle_cleared: closed.obstacle_cleared,
+            final_theta_norm: closed.final_theta_norm,
+            events_applied: closed.events_applied,
         }
     }
 }

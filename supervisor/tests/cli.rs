@@ -426,3 +426,94 @@ fn a_failed_step_keeps_what_was_recorded() {
     let t: f64 = last.split(',').next().unwrap().parse().unwrap();
     assert_eq!(t, summary["final_time"].as_f64().unwrap());
 }
+
+/// A closed-loop scenario in the temp dir, using the bundled controller and vehicle files.
+fn closed_loop_text(extra: &str) -> String {
+    let repo = repo();
+    format!(
+        "name = \"cl\"\nmodel = \"three_dof\"\nvehicle = {:?}\ncontroller = \"adaptive\"\n\
+         controller_file = {:?}\ninitial_speed = 15.0\nduration = 0.1\nstep = 0.0005\n{extra}",
+        repo.join("vehicles/c2_three_dof.toml")
+            .display()
+            .to_string(),
+        repo.join("controllers/three_dof.toml")
+            .display()
+            .to_string(),
+    )
+}
+
+#[test]
+fn closed_loop_scenario_errors_name_the_file_and_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases = [
+        (
+            closed_loop_text("").replace("\"adaptive\"", "\"adaptiv\""),
+            "`controller`",
+        ),
+        (
+            closed_loop_text("").replace("controller_file", "#controller_file"),
+            "`controller_file`",
+        ),
+        (
+            closed_loop_text(
+                "[[event]]\ntime = 0.05\nkind = \"grip\"\nwheels = [5]\nlateral = 0.5\n",
+            ),
+            "`event[0].wheels`",
+        ),
+        (
+            closed_loop_text(
+                "[[event]]\ntime = 0.05\nkind = \"grpi\"\nwheels = [1]\nlateral = 0.5\n",
+            ),
+            "`event[0].kind`",
+        ),
+        (
+            closed_loop_text(
+                "[[event]]\ntime = 0.05\nkind = \"effectiveness\"\nactuator = \"torque\"\nwheels = [4]\nfactor = 1.5\n",
+            ),
+            "`event[0].factor`",
+        ),
+        (
+            closed_loop_text("[obstacle]\nx_min = 10.0\nx_max = 5.0\ny_min = -1.0\ny_max = 1.0\n"),
+            "`obstacle.x_max`",
+        ),
+        (
+            closed_loop_text("").replace("step = 0.0005", "step = 0.0004"),
+            "`controller_file`",
+        ),
+    ];
+    for (text, field) in cases {
+        let (file, err) = failing_run(dir.path(), &text);
+        assert!(err.contains(&file) && err.contains(field), "{field}: {err}");
+    }
+}
+
+#[test]
+fn the_controller_option_overrides_the_scenario_and_is_checked() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("cl.toml");
+    std::fs::write(&path, closed_loop_text("")).unwrap();
+    let out = dir.path().join("out");
+    let o = supervisor(&[
+        "run",
+        path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--controller",
+        "baseline",
+        "--in-process",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["controller"], "baseline");
+    let o = supervisor(&[
+        "run",
+        path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--controller",
+        "pid",
+    ]);
+    let err = assert_clean_failure(&o);
+    assert!(err.contains("--controller") && err.contains("pid"), "{err}");
+}

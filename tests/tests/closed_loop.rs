@@ -1,0 +1,125 @@
+//! The closed loop over the eight thesis cases (SPEC section 6), through the supervisor's run,
+//! as tests of what is physically true, not of the thesis' sentences (those are claims; the
+//! README's results section records which reproduce).
+
+use controller::ControllerKind;
+use supervisor::run;
+use supervisor::scenario::Scenario;
+use supervisor::summary::Summary;
+
+const CASES: [&str; 8] = [
+    "3dof_16ms",
+    "3dof_20ms",
+    "3dof_20ms_rear_right_traction_loss",
+    "3dof_20ms_right_grip_loss",
+    "14dof_13ms",
+    "14dof_20ms",
+    "14dof_20ms_right_grip_loss",
+    "14dof_20ms_combined_fault",
+];
+
+fn scenario(name: &str) -> Scenario {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../scenarios/{name}.toml"));
+    Scenario::from_file(&path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn run_with(name: &str, kind: ControllerKind) -> Summary {
+    let s = scenario(name).with_controller(kind).unwrap();
+    let out = tempfile::tempdir().unwrap();
+    let report = run::run(&s, out.path()).unwrap_or_else(|e| panic!("{name} {}: {e}", kind.name()));
+    assert!(report.summary.completed, "{name}");
+    report.summary
+}
+
+#[test]
+fn the_adaptive_allocation_never_spins_and_tracks_yaw_better_than_the_baseline() {
+    for name in CASES {
+        let adaptive = run_with(name, ControllerKind::Adaptive);
+        let baseline = run_with(name, ControllerKind::Baseline);
+        println!(
+            "{name}: yaw RMS {:.4} vs {:.4} rad/s, path {:.2} vs {:.2} m, beta {:.1} vs {:.1} deg",
+            adaptive.yaw_rate_rms_error,
+            baseline.yaw_rate_rms_error,
+            adaptive.max_lateral_deviation_m,
+            baseline.max_lateral_deviation_m,
+            adaptive.max_abs_side_slip_deg,
+            baseline.max_abs_side_slip_deg
+        );
+        // Spinning is |β| > 15° or a heading 45° off the reference: far beyond the few degrees
+        // of side slip a car has while it follows a lane change.
+        assert!(!adaptive.spun, "{name}: the adaptive allocation spun");
+        assert!(adaptive.max_abs_side_slip_deg < 15.0);
+        // Better by at least a fifth: a margin that rounding, the step or a small change of a
+        // gain cannot cross, where the two controllers differ in kind (the adaptive one steers
+        // all four wheels and vectors torque on the yaw error; the baseline only steers the rear
+        // in proportion to the driver).
+        assert!(
+            adaptive.yaw_rate_rms_error < 0.8 * baseline.yaw_rate_rms_error,
+            "{name}: yaw RMS error adaptive {} vs baseline {}",
+            adaptive.yaw_rate_rms_error,
+            baseline.yaw_rate_rms_error
+        );
+    }
+}
+
+#[test]
+fn at_20_ms_the_baseline_misses_the_drivers_path_by_clearly_more() {
+    for name in ["3dof_20ms", "14dof_20ms"] {
+        let adaptive = run_with(name, ControllerKind::Adaptive);
+        let baseline = run_with(name, ControllerKind::Baseline);
+        // "Clearly more": twice the adaptive allocation's deviation and more than a lane's half
+        // width (1.5 m). The baseline's zero-side-slip rear steer is in phase at 20 m/s, so it
+        // turns less than the driver asks, and the shortfall adds up along the path.
+        assert!(
+            baseline.max_lateral_deviation_m > 2.0 * adaptive.max_lateral_deviation_m
+                && baseline.max_lateral_deviation_m > 1.5,
+            "{name}: baseline {} m vs adaptive {} m",
+            baseline.max_lateral_deviation_m,
+            adaptive.max_lateral_deviation_m
+        );
+    }
+}
+
+#[test]
+fn a_closed_loop_run_gives_the_same_bytes_twice() {
+    let s = scenario("14dof_20ms_combined_fault");
+    let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    run::run(&s, a.path()).unwrap();
+    run::run(&s, b.path()).unwrap();
+    for f in ["trace.csv", "summary.json"] {
+        let x = std::fs::read(a.path().join(f)).unwrap();
+        let y = std::fs::read(b.path().join(f)).unwrap();
+        assert!(x == y, "{f} differs between two runs");
+    }
+}
+
+#[test]
+fn the_driver_only_car_gets_the_drivers_steering_untouched() {
+    let s = scenario("14dof_13ms")
+        .with_controller(ControllerKind::None)
+        .unwrap();
+    let out = tempfile::tempdir().unwrap();
+    run::run(&s, out.path()).unwrap();
+    let text = std::fs::read_to_string(out.path().join("trace.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (steer1, steer3, driver, theta) = (
+        col("steer_1"),
+        col("steer_3"),
+        col("driver_steer"),
+        col("theta_norm"),
+    );
+    let mut steered = false;
+    for line in lines.skip(1) {
+        let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        // Row k holds the actuation of the step that ended there and the driver's request of
+        // that step: with no controller they are the same numbers, bit for bit.
+        assert_eq!(v[steer1], v[driver]);
+        assert_eq!(v[steer3], 0.0);
+        assert_eq!(v[theta], 0.0);
+        steered |= v[driver] != 0.0;
+    }
+    assert!(steered, "the scenario steers");
+}
