@@ -102,6 +102,12 @@ pub enum ControllerKind {
     Baseline,
     /// The driver only.
     None,
+    /// Comparator: the adaptive allocation with θ frozen at its initial value.
+    AdaptiveFrozen,
+    /// Comparator: the baseline with the controller file's fixed rear-steer ratio.
+    BaselineFixed,
+    /// Comparator: weighted least-squares allocation of the same virtual control and limits.
+    Wls,
 }
 
 impl ControllerKind {
@@ -111,8 +117,21 @@ impl ControllerKind {
             ControllerKind::Adaptive => "adaptive",
             ControllerKind::Baseline => "baseline",
             ControllerKind::None => "none",
+            ControllerKind::AdaptiveFrozen => "adaptive_frozen",
+            ControllerKind::BaselineFixed => "baseline_fixed",
+            ControllerKind::Wls => "wls",
         }
     }
+
+    /// Every controller, in report order.
+    pub const ALL: [ControllerKind; 6] = [
+        ControllerKind::Adaptive,
+        ControllerKind::AdaptiveFrozen,
+        ControllerKind::Wls,
+        ControllerKind::Baseline,
+        ControllerKind::BaselineFixed,
+        ControllerKind::None,
+    ];
 
     /// Parses a name.
     pub fn from_name(name: &str) -> Option<Self> {
@@ -120,6 +139,9 @@ impl ControllerKind {
             "adaptive" => Some(Self::Adaptive),
             "baseline" => Some(Self::Baseline),
             "none" => Some(Self::None),
+            "adaptive_frozen" => Some(Self::AdaptiveFrozen),
+            "baseline_fixed" => Some(Self::BaselineFixed),
+            "wls" => Some(Self::Wls),
             _ => None,
         }
     }
@@ -139,14 +161,24 @@ pub fn build(
     chapter: Chapter,
     loaded: &LoadedController,
 ) -> Result<Box<dyn Controller + Send>, ControllerBuildError> {
-    let (c, v) = (&loaded.config, &loaded.model);
+    let v = &loaded.model;
+    let mut c = loaded.config.clone();
+    match kind {
+        ControllerKind::AdaptiveFrozen => c.adaptive.adapt = false,
+        ControllerKind::BaselineFixed => c.baseline.rear_steer = config::RearSteerLaw::Fixed,
+        _ => {}
+    }
+    let c = &c;
     Ok(match (kind, chapter) {
         (ControllerKind::None, _) => Box::new(DriverOnly),
-        (ControllerKind::Baseline, ch) => Box::new(baseline::Baseline::new(c, v, ch)),
-        (ControllerKind::Adaptive, Chapter::ThreeDof) => {
+        (ControllerKind::Baseline | ControllerKind::BaselineFixed, ch) => {
+            Box::new(baseline::Baseline::new(c, v, ch))
+        }
+        (ControllerKind::Wls, ch) => Box::new(allocation::wls::WlsController::new(c, v, ch)),
+        (ControllerKind::Adaptive | ControllerKind::AdaptiveFrozen, Chapter::ThreeDof) => {
             Box::new(allocation::three_dof::AdaptiveThreeDof::new(c, v)?)
         }
-        (ControllerKind::Adaptive, Chapter::FourteenDof) => {
+        (ControllerKind::Adaptive | ControllerKind::AdaptiveFrozen, Chapter::FourteenDof) => {
             Box::new(allocation::fourteen_dof::AdaptiveFourteenDof::new(c, v)?)
         }
     })

@@ -41,6 +41,19 @@ pub enum Command {
     /// Run a scenario (open-loop or with a controller); write trace.csv, summary.json and
     /// timing.json.
     Run(RunArgs),
+    /// Run every controller (and comparator) over scenarios and print a Markdown outcome table.
+    Compare(CompareArgs),
+}
+
+/// Arguments of `supervisor compare`.
+#[derive(Debug, Args)]
+pub struct CompareArgs {
+    /// Scenario files.
+    #[arg(required = true)]
+    pub scenarios: Vec<PathBuf>,
+    /// Output directory: each run goes to `<out>/<scenario>/<controller>/`.
+    #[arg(long)]
+    pub out: PathBuf,
 }
 
 /// Arguments of `supervisor tire`.
@@ -77,7 +90,8 @@ pub struct RunArgs {
     /// replaced).
     #[arg(long)]
     pub out: PathBuf,
-    /// Use this controller instead of the scenario's: adaptive, baseline or none.
+    /// Use this controller instead of the scenario's: adaptive, baseline, none, or a comparator
+    /// (adaptive_frozen, wls, baseline_fixed).
     #[arg(long)]
     pub controller: Option<String>,
     /// Run plant and controller in this one process (the only runtime so far; the multi-process
@@ -107,6 +121,9 @@ pub enum CliError {
     /// The run failed (the error says where the partial outputs are).
     #[error(transparent)]
     Run(#[from] RunError),
+    /// A comparison failed.
+    #[error(transparent)]
+    Compare(#[from] crate::compare::CompareError),
 }
 
 /// Carries out a parsed command; what the command prints goes to `stdout`.
@@ -114,6 +131,10 @@ pub fn execute(cli: Cli, stdout: &mut dyn Write) -> Result<(), CliError> {
     match cli.command {
         Command::Tire(args) => tire(args, stdout),
         Command::Run(args) => run_scenario(args, stdout),
+        Command::Compare(args) => {
+            crate::compare::compare(&args.scenarios, &args.out, stdout)?;
+            Ok(())
+        }
     }
 }
 
@@ -143,7 +164,8 @@ fn run_scenario(args: RunArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
     if let Some(name) = &args.controller {
         let kind = ControllerKind::from_name(name).ok_or_else(|| {
             CliError::Controller(format!(
-                "--controller must be adaptive, baseline or none, got \"{name}\""
+                "--controller must be adaptive, baseline, none, adaptive_frozen, wls or \
+                 baseline_fixed, got \"{name}\""
             ))
         })?;
         scenario = scenario.with_controller(kind)?;

@@ -286,7 +286,10 @@ pub(crate) fn controller(
         Some(k) => ControllerKind::from_name(k).ok_or_else(|| {
             invalid(
                 "controller",
-                format!("must be \"adaptive\", \"baseline\" or \"none\", got \"{k}\""),
+                format!(
+                    "must be \"adaptive\", \"baseline\", \"none\", or a comparator \
+                     (\"adaptive_frozen\", \"wls\", \"baseline_fixed\"), got \"{k}\""
+                ),
             )
         })?,
     };

@@ -27,6 +27,7 @@
 
 pub mod cli;
 pub mod closed_loop;
+pub mod compare;
 pub mod profile;
 pub mod record;
 pub mod run;

@@ -123,3 +123,50 @@ fn the_driver_only_car_gets_the_drivers_steering_untouched() {
     }
     assert!(steered, "the scenario steers");
 }
+
+#[test]
+fn the_allocated_actuators_stay_within_their_limits() {
+    // The controller files' limits: 5° of steering correction and rear steer, 1500 N m of motor
+    // torque per wheel, 3 kN of suspension force. The allocator clips before it commands, so
+    // the recorded allocation may touch a limit but never pass it (1e-12 is rounding).
+    let (steer, torque, force) = (5f64.to_radians(), 1500.0, 3000.0);
+    for name in CASES {
+        for kind in [ControllerKind::Adaptive, ControllerKind::Wls] {
+            let s = scenario(name).with_controller(kind).unwrap();
+            let out = tempfile::tempdir().unwrap();
+            run::run(&s, out.path()).unwrap();
+            let text = std::fs::read_to_string(out.path().join("trace.csv")).unwrap();
+            let mut lines = text.lines();
+            let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+            let limit = |h: &str| {
+                if h.starts_with("alloc_steer_") {
+                    Some(steer)
+                } else if h.starts_with("alloc_torque_") {
+                    Some(torque)
+                } else if h.starts_with("alloc_suspension_") {
+                    Some(force)
+                } else {
+                    None
+                }
+            };
+            let checks: Vec<(usize, f64)> = header
+                .iter()
+                .enumerate()
+                .filter_map(|(i, h)| limit(h).map(|l| (i, l)))
+                .collect();
+            assert_eq!(checks.len(), 12);
+            for line in lines {
+                let v: Vec<&str> = line.split(',').collect();
+                for &(i, l) in &checks {
+                    let x: f64 = v[i].parse().unwrap();
+                    assert!(
+                        x.abs() <= l * (1.0 + 1e-12),
+                        "{name} {}: {} = {x} beyond ±{l}",
+                        kind.name(),
+                        header[i]
+                    );
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,117 @@
+//! `supervisor compare`: every controller over a set of scenarios, as one outcome table.
+//!
+//! For each scenario and each controller (the adaptive allocation, its comparators with θ
+//! frozen and with weighted least squares, the baseline with the (4.20) gain and with a fixed
+//! ratio, and the driver alone) it runs the scenario in-process, keeps its outputs under
+//! `<out>/<scenario>/<controller>/`, and prints a Markdown table of the measures of
+//! `summary.json` and the wall time per step. Runs are deterministic, so the table is too, but
+//! for the time column.
+
+use crate::run::{self, RunError};
+use crate::scenario::{Scenario, ScenarioError};
+use controller::ControllerKind;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Why a comparison failed.
+#[derive(Debug, thiserror::Error)]
+pub enum CompareError {
+    /// A scenario is not usable.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// A run failed.
+    #[error("{controller}: {source}")]
+    Run {
+        /// The controller that was running.
+        controller: &'static str,
+        /// What went wrong.
+        source: RunError,
+    },
+    /// The table could not be written.
+    #[error("cannot write the table: {0}")]
+    Write(#[from] std::io::Error),
+}
+
+/// One row of the table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    /// Scenario name.
+    pub scenario: String,
+    /// Controller name.
+    pub controller: &'static str,
+    /// Spun.
+    pub spun: bool,
+    /// max |β| [deg].
+    pub max_side_slip_deg: f64,
+    /// Yaw-rate RMS error [rad/s].
+    pub yaw_rate_rms_error: f64,
+    /// Max lateral deviation [m].
+    pub max_lateral_deviation_m: f64,
+    /// Obstacle cleared.
+    pub obstacle_cleared: Option<bool>,
+    /// max |φ| [deg].
+    pub max_roll_deg: f64,
+    /// Final speed [m/s].
+    pub final_speed: f64,
+    /// Wall time per plant step [µs] (not deterministic).
+    pub wall_us_per_step: f64,
+}
+
+/// Runs every controller over `scenarios`, writing outputs under `out`, and the table to `w`.
+pub fn compare(
+    scenarios: &[PathBuf],
+    out: &Path,
+    w: &mut dyn Write,
+) -> Result<Vec<Row>, CompareError> {
+    let mut rows = Vec::new();
+    writeln!(
+        w,
+        "| scenario | controller | spun | max abs beta (deg) | yaw-rate RMS error (rad/s) | max lateral deviation (m) | obstacle cleared | max abs roll (deg) | final speed (m/s) | wall time per step (us) |"
+    )?;
+    writeln!(w, "|---|---|---|---|---|---|---|---|---|---|")?;
+    for path in scenarios {
+        let base = Scenario::from_file(path)?;
+        for kind in ControllerKind::ALL {
+            let s = base.clone().with_controller(kind)?;
+            let dir = out.join(&s.name).join(kind.name());
+            let report = run::run(&s, &dir).map_err(|source| CompareError::Run {
+                controller: kind.name(),
+                source,
+            })?;
+            let m = &report.summary;
+            let row = Row {
+                scenario: s.name.clone(),
+                controller: kind.name(),
+                spun: m.spun,
+                max_side_slip_deg: m.max_abs_side_slip_deg,
+                yaw_rate_rms_error: m.yaw_rate_rms_error,
+                max_lateral_deviation_m: m.max_lateral_deviation_m,
+                obstacle_cleared: m.obstacle_cleared,
+                max_roll_deg: m.max_abs_roll_deg,
+                final_speed: m.final_speed,
+                wall_us_per_step: 1e6 * report.timing.wall_time_s
+                    / report.timing.steps.max(1) as f64,
+            };
+            writeln!(
+                w,
+                "| {} | {} | {} | {:.1} | {:.4} | {:.2} | {} | {:.2} | {:.1} | {:.2} |",
+                row.scenario,
+                row.controller,
+                if row.spun { "**yes**" } else { "no" },
+                row.max_side_slip_deg,
+                row.yaw_rate_rms_error,
+                row.max_lateral_deviation_m,
+                match row.obstacle_cleared {
+                    Some(true) => "yes",
+                    Some(false) => "no",
+                    None => "-",
+                },
+                row.max_roll_deg,
+                row.final_speed,
+                row.wall_us_per_step,
+            )?;
+            rows.push(row);
+        }
+    }
+    Ok(rows)
+}
