@@ -123,7 +123,7 @@ pub enum CliError {
     Run(#[from] RunError),
     /// A comparison failed.
     #[error(transparent)]
-    Compare(#[from] crate::compare::CompareError),
+    Compare(#[from] Box<crate::compare::CompareError>),
 }
 
 /// Carries out a parsed command; what the command prints goes to `stdout`.
@@ -132,7 +132,7 @@ pub fn execute(cli: Cli, stdout: &mut dyn Write) -> Result<(), CliError> {
         Command::Tire(args) => tire(args, stdout),
         Command::Run(args) => run_scenario(args, stdout),
         Command::Compare(args) => {
-            crate::compare::compare(&args.scenarios, &args.out, stdout)?;
+            crate::compare::compare(&args.scenarios, &args.out, stdout).map_err(Box::new)?;
             Ok(())
         }
     }

@@ -18,14 +18,14 @@ use std::path::{Path, PathBuf};
 pub enum CompareError {
     /// A scenario is not usable.
     #[error(transparent)]
-    Scenario(#[from] ScenarioError),
+    Scenario(#[from] Box<ScenarioError>),
     /// A run failed.
     #[error("{controller}: {source}")]
     Run {
         /// The controller that was running.
         controller: &'static str,
         /// What went wrong.
-        source: RunError,
+        source: Box<RunError>,
     },
     /// The table could not be written.
     #[error("cannot write the table: {0}")]
@@ -70,13 +70,13 @@ pub fn compare(
     )?;
     writeln!(w, "|---|---|---|---|---|---|---|---|---|---|")?;
     for path in scenarios {
-        let base = Scenario::from_file(path)?;
+        let base = Scenario::from_file(path).map_err(Box::new)?;
         for kind in ControllerKind::ALL {
-            let s = base.clone().with_controller(kind)?;
+            let s = base.clone().with_controller(kind).map_err(Box::new)?;
             let dir = out.join(&s.name).join(kind.name());
             let report = run::run(&s, &dir).map_err(|source| CompareError::Run {
                 controller: kind.name(),
-                source,
+                source: Box::new(source),
             })?;
             let m = &report.summary;
             let row = Row {
