@@ -14,7 +14,7 @@
 //!   f_fl = −f_pitch + f_roll, f_fr = −f_pitch − f_roll, f_rl = f_pitch + f_roll,
 //!   f_rr = f_pitch − f_roll (4.23, whose last line misprints f_fl for f_rr).
 
-use crate::config::{ControllerConfig, RearSteerLaw};
+use crate::config::{ActuatorLimits, ControllerConfig, RearSteerLaw};
 use crate::model::{Chapter, ControllerModel};
 use crate::pi::Pi;
 use crate::virtual_control::VirtualControlLaw;
@@ -31,9 +31,7 @@ pub struct Baseline {
     pitch: Pi,
     roll: Pi,
     period: f64,
-    max_steer: f64,
-    max_torque: f64,
-    max_suspension: f64,
+    limits: ActuatorLimits,
     telemetry: Telemetry,
 }
 
@@ -48,9 +46,7 @@ impl Baseline {
             pitch: Pi::new(c.baseline.pitch),
             roll: Pi::new(c.baseline.roll),
             period: c.period,
-            max_steer: c.limits.steer_deg.to_radians(),
-            max_torque: c.limits.wheel_torque,
-            max_suspension: c.limits.suspension_force,
+            limits: ActuatorLimits::new(c),
             telemetry: Telemetry::default(),
         }
     }
@@ -76,7 +72,7 @@ impl Controller for Baseline {
         let radius = self.model.params.geometry.wheel_radius;
         let vc = self.laws.update(&self.model, m, driver, dt);
         let rear = (self.rear_steer_ratio(m.vx) * driver.front_steer)
-            .clamp(-self.max_steer, self.max_steer);
+            .clamp(-self.limits.steer, self.limits.steer);
         let total: f64 = m.tire_load.iter().sum();
         let share = |i: usize| match self.model.chapter {
             Chapter::ThreeDof => 0.25,
@@ -84,7 +80,8 @@ impl Controller for Baseline {
             Chapter::FourteenDof => 0.25,
         };
         let torque: [f64; 4] = std::array::from_fn(|i| {
-            (vc.traction_force * share(i) * radius).clamp(-self.max_torque, self.max_torque)
+            (vc.traction_force * share(i) * radius)
+                .clamp(-self.limits.wheel_torque, self.limits.wheel_torque)
         });
         let suspension = match self.model.chapter {
             Chapter::ThreeDof => [0.0; 4],
@@ -92,7 +89,7 @@ impl Controller for Baseline {
                 let fp = -self.pitch.update(m.pitch, dt);
                 let fr = -self.roll.update(m.roll, dt);
                 [-fp + fr, -fp - fr, fp + fr, fp - fr]
-                    .map(|f| f.clamp(-self.max_suspension, self.max_suspension))
+                    .map(|f| f.clamp(-self.limits.suspension_force, self.limits.suspension_force))
             }
         };
         let t = &mut self.telemetry;

@@ -96,6 +96,38 @@ pub struct Limits {
     pub suspension_force: f64,
 }
 
+/// The actuator limits in the units the controllers use, shared by all of them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ActuatorLimits {
+    /// Steering correction and rear steer bound [rad].
+    pub steer: f64,
+    /// Motor torque bound per wheel [N m].
+    pub wheel_torque: f64,
+    /// μ times the friction share: |T_i| ≤ this · N_i R.
+    pub friction: f64,
+    /// Suspension force bound [N].
+    pub suspension_force: f64,
+}
+
+impl ActuatorLimits {
+    /// The limits of a controller file.
+    pub fn new(c: &ControllerConfig) -> Self {
+        Self {
+            steer: c.limits.steer_deg.to_radians(),
+            wheel_torque: c.limits.wheel_torque,
+            friction: c.limits.friction_torque_share * c.reference.friction,
+            suspension_force: c.limits.suspension_force,
+        }
+    }
+
+    /// The torque bound of a wheel carrying `load` [N] with radius `radius` [m]: the motor's,
+    /// or what friction can transmit if that is less [N m].
+    pub fn torque(&self, load: f64, radius: f64) -> f64 {
+        self.wheel_torque
+            .min(self.friction * load.max(0.0) * radius)
+    }
+}
+
 /// One group of elements of θ: initial value, projection bound and tolerance, rate.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -8,7 +8,7 @@
 //! B_n; SPEC section 6 found 0.3 of the static load to work).
 
 use super::adaptive::AdaptiveAllocator;
-use crate::config::{ControllerConfig, Group};
+use crate::config::{ActuatorLimits, ControllerConfig, Group};
 use crate::lyapunov::LyapunovError;
 use crate::model::{Chapter, ControllerModel};
 use crate::virtual_control::VirtualControlLaw;
@@ -126,10 +126,7 @@ pub struct AdaptiveFourteenDof {
     laws: VirtualControlLaw,
     allocator: AdaptiveAllocator<NV, NU>,
     period: f64,
-    max_steer: f64,
-    max_torque: f64,
-    friction_share: f64,
-    max_suspension: f64,
+    limits: ActuatorLimits,
     load_floor: [f64; 4],
     last_v: SVector<f64, NV>,
     last_nominal: SVector<f64, NV>,
@@ -150,10 +147,7 @@ impl AdaptiveFourteenDof {
             model,
             allocator,
             period: c.period,
-            max_steer: c.limits.steer_deg.to_radians(),
-            max_torque: c.limits.wheel_torque,
-            friction_share: c.limits.friction_torque_share * c.reference.friction,
-            max_suspension: c.limits.suspension_force,
+            limits: ActuatorLimits::new(c),
             load_floor,
             last_v: SVector::zeros(),
             last_nominal: SVector::zeros(),
@@ -206,12 +200,11 @@ impl Controller for AdaptiveFourteenDof {
         }
         let mut clipped = u;
         for i in 0..4 {
-            clipped[i] = u[i].clamp(-self.max_steer, self.max_steer);
-            let cap = self
-                .max_torque
-                .min(self.friction_share * m.tire_load[i].max(0.0) * radius);
+            let lim = self.limits;
+            clipped[i] = u[i].clamp(-lim.steer, lim.steer);
+            let cap = lim.torque(m.tire_load[i], radius);
             clipped[4 + i] = u[4 + i].clamp(-cap, cap);
-            clipped[8 + i] = u[8 + i].clamp(-self.max_suspension, self.max_suspension);
+            clipped[8 + i] = u[8 + i].clamp(-lim.suspension_force, lim.suspension_force);
         }
         // What the limits took, in ū's coordinates, nominally seen through B_1.
         let mut taken = SVector::<f64, NU>::zeros();

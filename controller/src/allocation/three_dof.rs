@@ -3,7 +3,7 @@
 //! The front wheels share one correction and the rear wheels one angle (δ_1 = δ_2, δ_3 = δ_4).
 
 use super::adaptive::AdaptiveAllocator;
-use crate::config::{ControllerConfig, Group};
+use crate::config::{ActuatorLimits, ControllerConfig, Group};
 use crate::lyapunov::LyapunovError;
 use crate::model::{Chapter, ControllerModel};
 use crate::virtual_control::VirtualControlLaw;
@@ -72,9 +72,7 @@ pub struct AdaptiveThreeDof {
     laws: VirtualControlLaw,
     allocator: AdaptiveAllocator<NV, NU>,
     period: f64,
-    max_steer: f64,
-    max_torque: f64,
-    friction_share: f64,
+    limits: ActuatorLimits,
     last_v: SVector<f64, NV>,
     last_nominal: SVector<f64, NV>,
     telemetry: Telemetry,
@@ -92,9 +90,7 @@ impl AdaptiveThreeDof {
             model,
             allocator,
             period: c.period,
-            max_steer: c.limits.steer_deg.to_radians(),
-            max_torque: c.limits.wheel_torque,
-            friction_share: c.limits.friction_torque_share * c.reference.friction,
+            limits: ActuatorLimits::new(c),
             last_v: SVector::zeros(),
             last_nominal: SVector::zeros(),
             telemetry: Telemetry::default(),
@@ -121,10 +117,11 @@ impl Controller for AdaptiveThreeDof {
         let v = SVector::<f64, NV>::new(vc.traction_force, vc.lateral_force, vc.yaw_moment);
         let u = self.allocator.allocate(&v);
         let mut clipped = u;
-        clipped[0] = u[0].clamp(-self.max_steer, self.max_steer);
-        clipped[1] = u[1].clamp(-self.max_steer, self.max_steer);
+        let lim = self.limits;
+        clipped[0] = u[0].clamp(-lim.steer, lim.steer);
+        clipped[1] = u[1].clamp(-lim.steer, lim.steer);
         for i in 0..4 {
-            let cap = (self.max_torque / radius).min(self.friction_share * m.tire_load[i].max(0.0));
+            let cap = lim.torque(m.tire_load[i], radius) / radius;
             clipped[2 + i] = u[2 + i].clamp(-cap, cap);
         }
         let nominal = v + self.allocator.b() * (clipped - u);

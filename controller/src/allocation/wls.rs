@@ -12,7 +12,7 @@
 //! order one.
 
 use super::{fourteen_dof, three_dof};
-use crate::config::ControllerConfig;
+use crate::config::{ActuatorLimits, ControllerConfig};
 use crate::model::{Chapter, ControllerModel};
 use crate::virtual_control::VirtualControlLaw;
 use crate::{Controller, DriverRequest, Telemetry};
@@ -82,10 +82,7 @@ pub struct WlsController {
     model: ControllerModel,
     laws: VirtualControlLaw,
     period: f64,
-    max_steer: f64,
-    max_torque: f64,
-    friction_share: f64,
-    max_suspension: f64,
+    limits: ActuatorLimits,
     b3: SMatrix<f64, 3, 6>,
     b14: SMatrix<f64, 5, 12>,
     warm3: [f32; 6],
@@ -108,10 +105,7 @@ impl WlsController {
             laws: VirtualControlLaw::new(c),
             model,
             period: c.period,
-            max_steer: c.limits.steer_deg.to_radians(),
-            max_torque: c.limits.wheel_torque,
-            friction_share: c.limits.friction_torque_share * c.reference.friction,
-            max_suspension: c.limits.suspension_force,
+            limits: ActuatorLimits::new(c),
             warm3: [0.0; 6],
             warm14: [0.0; 12],
             load_floor,
@@ -126,11 +120,9 @@ impl Controller for WlsController {
         let dt = self.period;
         let radius = self.model.params.geometry.wheel_radius;
         let vc = self.laws.update(&self.model, m, driver, dt);
-        let torque_cap = |i: usize| {
-            self.max_torque
-                .min(self.friction_share * m.tire_load[i].max(0.0) * radius)
-                .max(1e-3)
-        };
+        let lim = self.limits;
+        // A zero bound would make the scaled problem singular: keep a hair of torque.
+        let torque_cap = |i: usize| lim.torque(m.tire_load[i], radius).max(1e-3);
         let brake = [0.25 * driver.brake_torque.max(0.0); 4];
         let t = &mut self.telemetry;
         t.yaw_rate_ref = self.laws.yaw_rate_ref;
@@ -153,8 +145,8 @@ impl Controller for WlsController {
             Chapter::ThreeDof => {
                 let v = SVector::<f64, 3>::new(vc.traction_force, vc.lateral_force, vc.yaw_moment);
                 let limits = [
-                    self.max_steer,
-                    self.max_steer,
+                    lim.steer,
+                    lim.steer,
                     torque_cap(0) / radius,
                     torque_cap(1) / radius,
                     torque_cap(2) / radius,
@@ -194,9 +186,9 @@ impl Controller for WlsController {
                 }
                 let mut limits = [0.0; 12];
                 for i in 0..4 {
-                    limits[i] = self.max_steer;
+                    limits[i] = lim.steer;
                     limits[4 + i] = torque_cap(i);
-                    limits[8 + i] = self.max_suspension;
+                    limits[8 + i] = lim.suspension_force;
                 }
                 let u = solve_fourteen_dof(&b, &v, &limits, &mut self.warm14);
                 let front = driver.front_steer;
