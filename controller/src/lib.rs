@@ -29,6 +29,8 @@ pub mod pi;
 pub mod projection;
 pub mod virtual_control;
 
+use iceoryx2_bb_derive_macros::ZeroCopySend;
+use iceoryx2_bb_elementary_traits::zero_copy_send::ZeroCopySend;
 use plant::{PlantInput, SensorMeasurement};
 use serde::{Deserialize, Serialize};
 
@@ -37,7 +39,8 @@ pub use model::{Chapter, ControllerModel};
 
 /// What the driver asks for at one step.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[type_name("vdyn::controller::DriverRequest@1")]
 pub struct DriverRequest {
     /// δ_in: road-wheel angle of the front wheels the driver steers [rad].
     pub front_steer: f64,
@@ -50,7 +53,8 @@ pub struct DriverRequest {
 
 /// What a controller reports about its last step, for recording (fixed-size).
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[type_name("vdyn::controller::Telemetry@1")]
 pub struct Telemetry {
     /// r_ref [rad/s].
     pub yaw_rate_ref: f64,

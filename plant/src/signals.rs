@@ -4,13 +4,21 @@
 //! The outputs are split: [`SensorMeasurement`] is what a car's sensors give and all a
 //! controller may see; [`TruthState`] is the full state with tire forces, for recording only.
 //! Wheel arrays are in the thesis' order: 1 front left, 2 front right, 3 rear left, 4 rear right.
+//!
+//! Each type derives iceoryx2's `ZeroCopySend` (from its small traits crate, so the plant does
+//! not depend on the transport) with an explicit, versioned type name: two programs that see
+//! the type under different paths still agree on it.
+
+use iceoryx2_bb_derive_macros::ZeroCopySend;
+use iceoryx2_bb_elementary_traits::zero_copy_send::ZeroCopySend;
 
 /// Number of wheels.
 pub const WHEELS: usize = 4;
 
 /// What the plant is commanded at one step: driver and actuator inputs and the road.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[type_name("vdyn::plant::PlantInput@1")]
 pub struct PlantInput {
     /// δ_i: road-wheel steering angles, positive to the left [rad].
     pub steer: [f64; WHEELS],
@@ -29,7 +37,8 @@ pub struct PlantInput {
 
 /// What the car's sensors measure (SPEC section 5). The controller sees this and nothing else.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[type_name("vdyn::plant::SensorMeasurement@1")]
 pub struct SensorMeasurement {
     /// Step index the measurement belongs to.
     pub step: u64,
@@ -121,7 +130,8 @@ pub mod idx {
 /// Forces, slips and accelerations that go with a state: what the model computed on its way to
 /// the derivative.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[type_name("vdyn::plant::TireState@1")]
 pub struct TireState {
     /// F_xi: longitudinal tire force in the wheel frame [N].
     pub fx: [f64; WHEELS],
@@ -148,7 +158,8 @@ pub struct TireState {
 /// The full truth of one step, for recording: the state, the tire forces, and the actuator
 /// values that actually acted (after the plant's secret effectiveness factors).
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[type_name("vdyn::plant::TruthState@1")]
 pub struct TruthState {
     /// Step index.
     pub step: u64,

@@ -20,10 +20,11 @@
 //! An event acts from the first step whose time t_k = k·step is at or after its `time`. The
 //! controller is never told (SPEC section 5: no oracle).
 
+use crate::run::Secrets;
 use crate::scenario::ScenarioError;
 use controller::{Chapter, ControllerConfig, ControllerKind, ControllerModel, LoadedController};
 use plant::signals::{STATE_LEN, WHEELS, idx};
-use plant::{Effectiveness, ModelKind, Plant, TruthState, VehicleParams};
+use plant::{Effectiveness, ModelKind, TruthState, VehicleParams};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -316,9 +317,9 @@ pub(crate) fn controller(
 }
 
 impl LoopSpec {
-    /// Applies the events that fall due at time `t` (those at index `next..`), returning the index
-    /// of the first event still to come.
-    pub fn apply_events(&self, plant: &mut Plant, t: f64, mut next: usize) -> usize {
+    /// Applies to `secrets` the events that fall due at time `t` (those at index `next..`),
+    /// returning the index of the first event still to come.
+    pub fn apply_events(&self, secrets: &mut Secrets, t: f64, mut next: usize) -> usize {
         while let Some(e) = self.events.get(next) {
             if e.time > t {
                 break;
@@ -329,7 +330,7 @@ impl LoopSpec {
                     wheels,
                     factor,
                 } => {
-                    let mut eff: Effectiveness = plant.effectiveness();
+                    let eff: &mut Effectiveness = &mut secrets.effectiveness;
                     let target = match actuator {
                         Actuator::Steer => &mut eff.steer,
                         Actuator::Torque => &mut eff.wheel_torque,
@@ -340,25 +341,22 @@ impl LoopSpec {
                             target[i] = factor;
                         }
                     }
-                    plant.set_effectiveness(eff);
                 }
                 EventKind::Grip {
                     wheels,
                     longitudinal,
                     lateral,
                 } => {
-                    let mut g = plant.grip();
                     for i in 0..WHEELS {
                         if wheels[i] {
                             if let Some(v) = longitudinal {
-                                g[i][0] = v;
+                                secrets.grip[i][0] = v;
                             }
                             if let Some(v) = lateral {
-                                g[i][1] = v;
+                                secrets.grip[i][1] = v;
                             }
                         }
                     }
-                    plant.set_grip(g);
                 }
             }
             next += 1;

@@ -31,6 +31,7 @@ pub mod compare;
 pub mod profile;
 pub mod record;
 pub mod run;
+pub mod runtime;
 pub mod scenario;
 pub mod summary;
 pub mod tire_curve;

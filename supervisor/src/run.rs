@@ -39,7 +39,7 @@ use crate::scenario::Scenario;
 use crate::summary::LoopFacts;
 use crate::summary::{Extremes, RunFacts, Summary};
 use controller::{Controller, ControllerBuildError, DriverOnly, DriverRequest, Telemetry};
-use plant::{Plant, PlantBuildError, PlantInput, StepError};
+use plant::{Effectiveness, Plant, PlantBuildError, PlantInput, TruthState};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -77,14 +77,14 @@ pub enum RunError {
     Record(#[from] RecordError),
     /// A plant step failed; what came before it is in the trace.
     #[error(
-        "{file}: the simulation stopped: {source}; the {rows} rows before it are in {trace}, and \
+        "{file}: the simulation stopped: {message}; the {rows} rows before it are in {trace}, and \
          {summary} has completed = false"
     )]
     Step {
         /// The scenario file.
         file: String,
         /// The plant's error, naming the step and the state variable.
-        source: Box<StepError>,
+        message: String,
         /// Rows written to the trace.
         rows: u64,
         /// The trace file.
@@ -113,42 +113,152 @@ fn build_fields(e: &PlantBuildError) -> &'static str {
     }
 }
 
-/// Runs `scenario` and writes `trace.csv`, `summary.json` and `timing.json` into `out_dir`
-/// (created if needed).
+/// Runs `scenario` in this one process and writes `trace.csv`, `summary.json` and `timing.json`
+/// into `out_dir` (created if needed).
 pub fn run(scenario: &Scenario, out_dir: &Path) -> Result<RunReport, RunError> {
-    let file = scenario.file.display().to_string();
-    // Build first: a refused configuration leaves no half-written outputs.
-    let mut plant = Plant::new(&scenario.vehicle, &scenario.plant_config()).map_err(|source| {
-        RunError::Build {
-            file: file.clone(),
-            fields: build_fields(&source),
-            source,
+    let mut stepper = InProcess::new(scenario)?;
+    run_with(scenario, out_dir, &mut stepper)
+}
+
+/// The plant's secrets at a step: what the scenario's events have set so far.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Secrets {
+    /// Actuator effectiveness.
+    pub effectiveness: Effectiveness,
+    /// Grip (longitudinal, lateral) per wheel.
+    pub grip: [[f64; 2]; 4],
+}
+
+impl Default for Secrets {
+    /// Healthy actuators on a nominal road.
+    fn default() -> Self {
+        Self {
+            effectiveness: Effectiveness::default(),
+            grip: [[1.0; 2]; 4],
         }
-    })?;
+    }
+}
+
+/// What the run loop asks of a stepper at step k.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepRequest {
+    /// k.
+    pub step: u64,
+    /// t_k [s].
+    pub time: f64,
+    /// The driver's request at t_k.
+    pub driver: DriverRequest,
+    /// Whether the controller computes at this step.
+    pub control: bool,
+    /// The plant's secrets.
+    pub secrets: Secrets,
+}
+
+/// Why a stepper could not complete a step.
+#[derive(Debug)]
+pub enum StepFailed {
+    /// The plant's step failed (a state became non-finite or left its range): its message.
+    Plant(String),
+    /// The runtime failed (a process died, a timeout, Ctrl-C, the transport): the error.
+    Runtime(RunError),
+}
+
+/// Plant and controller, wherever they run: the run loop's view of them.
+pub trait Stepper {
+    /// The truth before step 0.
+    fn initial(&mut self) -> TruthState;
+    /// Runs step k; returns the truth after it and the telemetry of the command that acted.
+    fn step(&mut self, request: &StepRequest) -> Result<(TruthState, Telemetry), StepFailed>;
+    /// Ends the run: stops the processes (nothing to do in-process).
+    fn finish(&mut self) {}
+}
+
+/// Plant and controller in this process.
+pub struct InProcess {
+    plant: Plant,
+    control: Box<dyn Controller + Send>,
+    input: PlantInput,
+}
+
+impl InProcess {
+    /// Builds the scenario's plant and controller.
+    pub fn new(scenario: &Scenario) -> Result<Self, RunError> {
+        let file = scenario.file.display().to_string();
+        let plant = build_plant(scenario)?;
+        let control =
+            build_controller(scenario).map_err(|source| RunError::Controller { file, source })?;
+        Ok(Self {
+            plant,
+            control,
+            input: PlantInput::default(),
+        })
+    }
+}
+
+impl Stepper for InProcess {
+    fn initial(&mut self) -> TruthState {
+        self.plant.truth()
+    }
+
+    fn step(&mut self, r: &StepRequest) -> Result<(TruthState, Telemetry), StepFailed> {
+        self.plant.set_effectiveness(r.secrets.effectiveness);
+        self.plant.set_grip(r.secrets.grip);
+        if r.control {
+            self.input = self.control.control(&self.plant.measurement(), &r.driver);
+        }
+        self.plant
+            .step(&self.input)
+            .map_err(|e| StepFailed::Plant(e.to_string()))?;
+        Ok((self.plant.truth(), self.control.telemetry()))
+    }
+}
+
+/// The scenario's plant.
+pub fn build_plant(scenario: &Scenario) -> Result<Plant, RunError> {
+    Plant::new(&scenario.vehicle, &scenario.plant_config()).map_err(|source| RunError::Build {
+        file: scenario.file.display().to_string(),
+        fields: build_fields(&source),
+        source,
+    })
+}
+
+/// The scenario's controller (the driver alone without a controller file).
+pub fn build_controller(
+    scenario: &Scenario,
+) -> Result<Box<dyn Controller + Send>, ControllerBuildError> {
     let spec = &scenario.closed_loop;
-    let mut control: Box<dyn Controller + Send> = match &spec.loaded {
+    match &spec.loaded {
         Some(loaded) => controller::build(
             spec.controller,
             closed_loop::chapter(scenario.model),
             loaded,
-        )
-        .map_err(|source| RunError::Controller {
-            file: file.clone(),
-            source,
-        })?,
-        None => Box::new(DriverOnly),
-    };
+        ),
+        None => Ok(Box::new(DriverOnly)),
+    }
+}
+
+/// The driver's request at time `t` from the scenario's profiles.
+pub fn driver_at(scenario: &Scenario, t: f64) -> DriverRequest {
+    let (brake, drive) = scenario.profiles.pedal.torques(t);
+    DriverRequest {
+        front_steer: scenario.profiles.steering.angle(t),
+        drive_torque: drive,
+        brake_torque: brake,
+    }
+}
+
+/// Runs `scenario` with `stepper` and writes the outputs into `out_dir`.
+pub fn run_with(
+    scenario: &Scenario,
+    out_dir: &Path,
+    stepper: &mut dyn Stepper,
+) -> Result<RunReport, RunError> {
+    let file = scenario.file.display().to_string();
+    let spec = &scenario.closed_loop;
     let ratio = scenario.control_ratio();
     let reference_vehicle = spec.loaded.as_ref().map_or(&scenario.vehicle, |l| &l.model);
     let mut tracker = Tracker::new(reference_vehicle, scenario.model, spec.obstacle);
-    let driver_at = |t: f64| {
-        let (brake, drive) = scenario.profiles.pedal.torques(t);
-        DriverRequest {
-            front_steer: scenario.profiles.steering.angle(t),
-            drive_torque: drive,
-            brake_torque: brake,
-        }
-    };
+    let driver_at = |t: f64| driver_at(scenario, t);
     std::fs::create_dir_all(out_dir).map_err(|source| RunError::OutputDir {
         dir: out_dir.display().to_string(),
         source,
@@ -159,13 +269,13 @@ pub fn run(scenario: &Scenario, out_dir: &Path) -> Result<RunReport, RunError> {
 
     let started = Instant::now();
     let mut extremes = Extremes::default();
-    let mut truth = plant.truth();
+    let mut truth = stepper.initial();
     extremes.observe(&truth);
     let mut driver = driver_at(0.0);
     tracker.start(&truth, driver.front_steer);
     let mut next_event = 0;
     let mut controller_steps = 0u64;
-    let mut input = PlantInput::default();
+    let mut secrets = Secrets::default();
     let mut row = loop_row(
         &driver,
         &tracker,
@@ -186,35 +296,43 @@ pub fn run(scenario: &Scenario, out_dir: &Path) -> Result<RunReport, RunError> {
     if failure.is_none() {
         for k in 0..scenario.steps {
             let t = k as f64 * scenario.step;
-            next_event = spec.apply_events(&mut plant, t, next_event);
+            next_event = spec.apply_events(&mut secrets, t, next_event);
             driver = driver_at(t);
-            if k.is_multiple_of(ratio) {
-                input = control.control(&plant.measurement(), &driver);
-                controller_steps += 1;
-            }
-            if let Err(source) = plant.step(&input) {
-                let message = source.to_string();
-                let error = RunError::Step {
-                    file: file.clone(),
-                    source: Box::new(source),
-                    rows: 0,
-                    trace: trace_path.display().to_string(),
-                    summary: summary_path.display().to_string(),
-                };
-                failure = Some((error, message));
-                break;
-            }
+            let control = k.is_multiple_of(ratio);
+            controller_steps += u64::from(control);
+            let request = StepRequest {
+                step: k,
+                time: t,
+                driver,
+                control,
+                secrets,
+            };
+            let telemetry = match stepper.step(&request) {
+                Ok((after, telemetry)) => {
+                    truth = after;
+                    telemetry
+                }
+                Err(StepFailed::Plant(message)) => {
+                    let error = RunError::Step {
+                        file: file.clone(),
+                        message: message.clone(),
+                        rows: 0,
+                        trace: trace_path.display().to_string(),
+                        summary: summary_path.display().to_string(),
+                    };
+                    failure = Some((error, message));
+                    break;
+                }
+                Err(StepFailed::Runtime(error)) => {
+                    let message = format!("step {k} (t = {t:.6} s): {error}");
+                    failure = Some((error, message));
+                    break;
+                }
+            };
             done = k + 1;
-            truth = plant.truth();
             extremes.observe(&truth);
             tracker.step(&truth, driver.front_steer, scenario.step);
-            row = loop_row(
-                &driver,
-                &tracker,
-                &control.telemetry(),
-                next_event,
-                controller_steps,
-            );
+            row = loop_row(&driver, &tracker, &telemetry, next_event, controller_steps);
             if done.is_multiple_of(scenario.record_every) || done == scenario.steps {
                 if let Err(e) = trace.write_loop(&truth, &row) {
                     let message = e.to_string();
@@ -225,8 +343,12 @@ pub fn run(scenario: &Scenario, out_dir: &Path) -> Result<RunReport, RunError> {
             }
         }
     }
+    stepper.finish();
     // A failed step leaves the plant at the last good state: make sure the trace ends with it.
-    if matches!(failure, Some((RunError::Step { .. }, _))) && recorded != Some(done) {
+    if failure.is_some()
+        && !matches!(failure, Some((RunError::Record(_), _)))
+        && recorded != Some(done)
+    {
         // A write error here is reported by the flush below, or drowned by the step error.
         let _ = trace.write_loop(&truth, &row);
     }
@@ -269,7 +391,7 @@ pub fn run(scenario: &Scenario, out_dir: &Path) -> Result<RunReport, RunError> {
         max_lateral_deviation_m: tracker.max_lateral_deviation,
         max_abs_heading_error: tracker.max_heading_error,
         obstacle_cleared: tracker.obstacle_cleared(),
-        final_theta_norm: control.telemetry().theta_norm,
+        final_theta_norm: row[30],
         events_applied: next_event,
     };
     let summary = Summary::new(&facts, &extremes, &truth, done, rows, message, &closed);
