@@ -16,6 +16,9 @@
 //! ```
 
 use crate::run::{self, RunError};
+use crate::runtime::channel::{INTERRUPTED, WaitStrategy};
+use crate::runtime::multi::MultiOptions;
+use crate::runtime::processes::{self, ChildOptions};
 use crate::scenario::{Scenario, ScenarioError};
 use crate::tire_curve::{CurveKind, TireCurve, TireCurveError};
 use clap::{Args, Parser, Subcommand};
@@ -23,6 +26,7 @@ use controller::ControllerKind;
 use plant::{ParamsError, VehicleParams};
 use std::io::Write;
 use std::path::PathBuf;
+use std::time::Duration;
 
 /// The supervisor of the thesis' vehicle models.
 #[derive(Debug, Parser)]
@@ -43,6 +47,32 @@ pub enum Command {
     Run(RunArgs),
     /// Run every controller (and comparator) over scenarios and print a Markdown outcome table.
     Compare(CompareArgs),
+    /// The plant process of a multi-process run (started by `run`, not by hand).
+    #[command(hide = true)]
+    PlantProcess(ChildArgs),
+    /// The controller process of a multi-process run (started by `run`, not by hand).
+    #[command(hide = true)]
+    ControllerProcess(ChildArgs),
+}
+
+/// Arguments of the child processes.
+#[derive(Debug, Args)]
+pub struct ChildArgs {
+    /// The run's service prefix.
+    #[arg(long)]
+    pub prefix: String,
+    /// The scenario file.
+    #[arg(long)]
+    pub scenario: PathBuf,
+    /// The controller.
+    #[arg(long)]
+    pub controller: Option<String>,
+    /// The wait strategy.
+    #[arg(long, default_value = "block")]
+    pub wait: String,
+    /// Peer timeout [ms].
+    #[arg(long, default_value_t = 10_000)]
+    pub timeout_ms: u64,
 }
 
 /// Arguments of `supervisor compare`.
@@ -94,10 +124,15 @@ pub struct RunArgs {
     /// (adaptive_frozen, wls, baseline_fixed).
     #[arg(long)]
     pub controller: Option<String>,
-    /// Run plant and controller in this one process (the only runtime so far; the multi-process
-    /// lock-step runtime will become the default).
+    /// Run plant and controller in this one process instead of three processes.
     #[arg(long)]
     pub in_process: bool,
+    /// How the processes wait for each other: block, spin, or spin-then-block[:<µs>].
+    #[arg(long, default_value = "spin-then-block:20")]
+    pub wait: String,
+    /// Seconds to wait for an answer from a live process before calling it hung.
+    #[arg(long, default_value_t = 10.0)]
+    pub peer_timeout: f64,
 }
 
 /// Why a command failed.
@@ -131,6 +166,8 @@ pub fn execute(cli: Cli, stdout: &mut dyn Write) -> Result<(), CliError> {
     match cli.command {
         Command::Tire(args) => tire(args, stdout),
         Command::Run(args) => run_scenario(args, stdout),
+        Command::PlantProcess(args) => child(args, "plant"),
+        Command::ControllerProcess(args) => child(args, "controller"),
         Command::Compare(args) => {
             crate::compare::compare(&args.scenarios, &args.out, stdout).map_err(Box::new)?;
             Ok(())
@@ -170,7 +207,30 @@ fn run_scenario(args: RunArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
         })?;
         scenario = scenario.with_controller(kind)?;
     }
-    let report = run::run(&scenario, &args.out)?;
+    let report = if args.in_process {
+        run::run(&scenario, &args.out)?
+    } else {
+        let wait = WaitStrategy::parse(&args.wait).ok_or_else(|| {
+            CliError::Controller(format!(
+                "--wait must be block, spin, spin-then-block or spin-then-block:<microseconds>, got \"{}\"",
+                args.wait
+            ))
+        })?;
+        if !(args.peer_timeout.is_finite() && args.peer_timeout > 0.0) {
+            return Err(CliError::Controller(format!(
+                "--peer-timeout must be a positive number of seconds, got {}",
+                args.peer_timeout
+            )));
+        }
+        let program = std::env::current_exe().map_err(CliError::Stdout)?;
+        let options = MultiOptions {
+            wait,
+            timeout: Duration::from_secs_f64(args.peer_timeout),
+            program,
+        };
+        install_ctrl_c();
+        run::run_multi(&scenario, &args.out, &options)?
+    };
     let s = &report.summary;
     let t = &report.timing;
     // The report line is a courtesy: a closed stdout must not turn a good run into a failure.
@@ -194,4 +254,31 @@ fn run_scenario(args: RunArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
         s.max_lateral_deviation_m,
     );
     Ok(())
+}
+
+/// Ctrl-C asks the run to stop: the run loop and every wait see the flag, stop the children,
+/// flush the trace and mark the summary incomplete.
+fn install_ctrl_c() {
+    let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, std::sync::atomic::Ordering::Relaxed));
+}
+
+/// A child process: runs its role; exits with its own code (never returns).
+fn child(args: ChildArgs, role: &str) -> Result<(), CliError> {
+    // The terminal's Ctrl-C reaches the whole process group: the children leave stopping to the
+    // supervisor, which tells them.
+    let _ = ctrlc::set_handler(|| {});
+    let wait = WaitStrategy::parse(&args.wait).unwrap_or_default();
+    let o = ChildOptions {
+        prefix: args.prefix,
+        scenario: args.scenario,
+        controller: args.controller,
+        wait,
+        timeout: Duration::from_millis(args.timeout_ms),
+    };
+    let result = if role == "plant" {
+        processes::plant_main(&o)
+    } else {
+        processes::controller_main(&o)
+    };
+    std::process::exit(processes::child_exit(role, result));
 }

@@ -64,6 +64,10 @@ pub enum RunError {
         /// The controller's reason.
         source: ControllerBuildError,
     },
+    /// The multi-process runtime failed: a process died, exited, hung, or spoke another
+    /// version; or Ctrl-C.
+    #[error(transparent)]
+    Runtime(Box<crate::runtime::multi::RuntimeError>),
     /// The output directory could not be created.
     #[error("{dir}: cannot create the output directory: {source}")]
     OutputDir {
@@ -117,6 +121,20 @@ fn build_fields(e: &PlantBuildError) -> &'static str {
 /// into `out_dir` (created if needed).
 pub fn run(scenario: &Scenario, out_dir: &Path) -> Result<RunReport, RunError> {
     let mut stepper = InProcess::new(scenario)?;
+    run_with(scenario, out_dir, &mut stepper)
+}
+
+/// Runs `scenario` with the plant and the controller in their own processes, in lock-step over
+/// iceoryx2, and writes the same outputs as [`run`], to the byte.
+pub fn run_multi(
+    scenario: &Scenario,
+    out_dir: &Path,
+    options: &crate::runtime::multi::MultiOptions,
+) -> Result<RunReport, RunError> {
+    // Refuse what the plant or the controller would refuse before any process starts.
+    let _ = InProcess::new(scenario)?;
+    let mut stepper = crate::runtime::multi::MultiProcess::launch(scenario, options)
+        .map_err(|e| RunError::Runtime(Box::new(e)))?;
     run_with(scenario, out_dir, &mut stepper)
 }
 
@@ -325,6 +343,13 @@ pub fn run_with(
                 }
                 Err(StepFailed::Runtime(error)) => {
                     let message = format!("step {k} (t = {t:.6} s): {error}");
+                    let error = RunError::Step {
+                        file: file.clone(),
+                        message: message.clone(),
+                        rows: 0,
+                        trace: trace_path.display().to_string(),
+                        summary: summary_path.display().to_string(),
+                    };
                     failure = Some((error, message));
                     break;
                 }

@@ -237,18 +237,21 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Receiver<T> {
             };
             if block {
                 // Wakes on a notification (perhaps a stale, coalesced one) or at the period.
-                self.listener
-                    .timed_wait(|_| {}, LIVENESS_PERIOD)
-                    .map_err(ipc)?;
+                if let Err(e) = self.listener.timed_wait(|_| {}, LIVENESS_PERIOD) {
+                    // A signal (Ctrl-C) interrupts the wait: the flag check below decides.
+                    if !format!("{e:?}").contains("Interrupt") {
+                        return Err(ipc(e).into());
+                    }
+                }
             } else {
                 std::hint::spin_loop();
+            }
+            if INTERRUPTED.load(Ordering::Relaxed) {
+                return Err(RecvError::Interrupted);
             }
             let now = Instant::now();
             if now >= next_check {
                 next_check = now + LIVENESS_PERIOD;
-                if INTERRUPTED.load(Ordering::Relaxed) {
-                    return Err(RecvError::Interrupted);
-                }
                 for &(peer, id) in watch {
                     match Node::<Svc>::state_of(node.config(), id).map_err(ipc)? {
                         Some(NodeState::Dead(_)) => {

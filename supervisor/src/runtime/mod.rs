@@ -3,4 +3,6 @@
 //! handshake (docs/lockstep.md has the sequence diagram).
 
 pub mod channel;
+pub mod multi;
+pub mod processes;
 pub mod wire;

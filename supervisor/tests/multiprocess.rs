@@ -1,0 +1,287 @@
+//! The multi-process runtime: plant and controller in their own processes, in lock-step over
+//! iceoryx2. Determinism against the in-process run, dead and hung peers, Ctrl-C, and a child of
+//! another wire version.
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// A thesis case cut to `duration` seconds, written into `dir` (paths made absolute).
+fn scenario(dir: &Path, case: &str, duration: f64) -> PathBuf {
+    let text = std::fs::read_to_string(repo().join(format!("scenarios/{case}.toml"))).unwrap();
+    let abs = |rel: &str| repo().join("scenarios").join(rel).display().to_string();
+    let text = text
+        .replace("duration = 10.0", &format!("duration = {duration:.1}"))
+        .replace(
+            "\"../vehicles/c3_fourteen_dof.toml\"",
+            &format!("{:?}", abs("../vehicles/c3_fourteen_dof.toml")),
+        )
+        .replace(
+            "\"../vehicles/c2_three_dof.toml\"",
+            &format!("{:?}", abs("../vehicles/c2_three_dof.toml")),
+        )
+        .replace(
+            "\"../controllers/fourteen_dof.toml\"",
+            &format!("{:?}", abs("../controllers/fourteen_dof.toml")),
+        )
+        .replace(
+            "\"../controllers/three_dof.toml\"",
+            &format!("{:?}", abs("../controllers/three_dof.toml")),
+        );
+    let path = dir.join(format!("{case}.toml"));
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn command(scenario: &Path, out: &Path, extra: &[&str]) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_supervisor"));
+    c.arg("run").arg(scenario).arg("--out").arg(out).args(extra);
+    c
+}
+
+fn run(scenario: &Path, out: &Path, extra: &[&str]) -> Output {
+    command(scenario, out, extra).output().unwrap()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn same_files(a: &Path, b: &Path) {
+    for f in ["trace.csv", "summary.json"] {
+        let x = std::fs::read(a.join(f)).unwrap();
+        let y = std::fs::read(b.join(f)).unwrap();
+        assert!(
+            x == y,
+            "{f} differs between {} and {}",
+            a.display(),
+            b.display()
+        );
+    }
+}
+
+#[test]
+fn three_processes_give_the_in_process_bytes_whatever_the_timing() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = scenario(dir.path(), "14dof_20ms_combined_fault", 5.0);
+    let reference = dir.path().join("in_process");
+    let o = run(&s, &reference, &["--in-process"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+
+    // Every wait strategy but spin (three spinners on two cores would take minutes), twice.
+    for (n, wait) in ["block", "spin-then-block:20", "block"].iter().enumerate() {
+        let out = dir.path().join(format!("multi_{n}"));
+        let o = run(&s, &out, &["--wait", wait]);
+        assert!(o.status.success(), "{wait}: {}", stderr(&o));
+        same_files(&reference, &out);
+    }
+    // The controller sleeps 0-2 ms before a quarter of its answers.
+    let out = dir.path().join("jitter");
+    let o = command(&s, &out, &["--wait", "block"])
+        .env("VDYN_TEST_CONTROLLER_JITTER", "12345")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    same_files(&reference, &out);
+    // A CPU hog on every core beside the run.
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let hogs: Vec<_> = (0..2)
+        .map(|_| {
+            let stop = stop.clone();
+            std::thread::spawn(move || {
+                let mut x = 0u64;
+                while !stop.load(std::sync::atomic::Ordering::Relaxed) {
+                    x = x.wrapping_mul(6364136223846793005).wrapping_add(1);
+                    std::hint::black_box(x);
+                }
+            })
+        })
+        .collect();
+    let out = dir.path().join("hog");
+    let o = run(&s, &out, &["--wait", "spin-then-block:20"]);
+    stop.store(true, std::sync::atomic::Ordering::Relaxed);
+    for h in hogs {
+        h.join().unwrap();
+    }
+    assert!(o.status.success(), "{}", stderr(&o));
+    same_files(&reference, &out);
+}
+
+/// The pids of the children of `parent` whose command line contains `role`.
+fn child_pid(parent: u32, role: &str) -> Option<u32> {
+    for entry in std::fs::read_dir("/proc").ok()? {
+        let entry = entry.ok()?;
+        let Ok(pid) = entry.file_name().to_string_lossy().parse::<u32>() else {
+            continue;
+        };
+        let Ok(stat) = std::fs::read_to_string(format!("/proc/{pid}/stat")) else {
+            continue;
+        };
+        // Field 4 of /proc/<pid>/stat, after the parenthesised command name, is the parent pid.
+        let after = stat.rsplit(')').next().unwrap_or("");
+        let ppid: u32 = after
+            .split_whitespace()
+            .nth(1)
+            .and_then(|p| p.parse().ok())
+            .unwrap_or(0);
+        let cmdline = std::fs::read_to_string(format!("/proc/{pid}/cmdline")).unwrap_or_default();
+        if ppid == parent && cmdline.contains(role) {
+            return Some(pid);
+        }
+    }
+    None
+}
+
+fn signal(pid: u32, sig: &str) {
+    let ok = Command::new("kill")
+        .arg(sig)
+        .arg(pid.to_string())
+        .status()
+        .unwrap()
+        .success();
+    assert!(ok, "kill {sig} {pid}");
+}
+
+/// Starts a long run and waits until both children are up and stepping.
+fn start_long(dir: &Path, name: &str, extra: &[&str]) -> (Child, PathBuf, u32, u32) {
+    let s = scenario(dir, "14dof_20ms", 10.0);
+    let out = dir.join(name);
+    let mut child = command(&s, &out, extra)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    loop {
+        let plant = child_pid(child.id(), "plant-process");
+        let controller = child_pid(child.id(), "controller-process");
+        if let (Some(p), Some(c)) = (plant, controller) {
+            // Let the run step for a while.
+            std::thread::sleep(Duration::from_millis(300));
+            return (child, out, p, c);
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(20),
+            "the children did not start"
+        );
+        assert!(child.try_wait().unwrap().is_none(), "the run ended early");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+fn wait_exit(mut child: Child, limit: Duration) -> (Output, Duration) {
+    let start = Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        assert!(start.elapsed() < limit, "the supervisor hangs");
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    (child.wait_with_output().unwrap(), start.elapsed())
+}
+
+fn summary(out: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
+}
+
+#[test]
+fn a_killed_child_is_reported_by_name_and_step_and_a_rerun_works() {
+    let dir = tempfile::tempdir().unwrap();
+    for role in ["controller", "plant"] {
+        let (child, out, plant, controller) = start_long(dir.path(), role, &["--wait", "block"]);
+        let victim = if role == "plant" { plant } else { controller };
+        signal(victim, "-KILL");
+        // The supervisor must report within 1 s (liveness is checked every 50 ms); 10 s only
+        // guards against a hang on a loaded machine.
+        let (o, took) = wait_exit(child, Duration::from_secs(10));
+        let err = stderr(&o);
+        println!("{role} killed: supervisor exited after {took:?}: {err}");
+        assert!(!o.status.success());
+        assert!(
+            err.contains(&format!("the {role} process died")) && err.contains("step "),
+            "{err}"
+        );
+        let s = summary(&out);
+        assert_eq!(s["completed"], false);
+        assert!(
+            s["error"].as_str().unwrap().contains("died"),
+            "{}",
+            s["error"]
+        );
+        let rows = std::fs::read_to_string(out.join("trace.csv"))
+            .unwrap()
+            .lines()
+            .count();
+        assert!(rows > 2, "the trace up to the failure is kept");
+        // No stale resources: an immediate rerun works.
+        let s = scenario(dir.path(), "14dof_13ms", 0.5);
+        let o = run(
+            &s,
+            &dir.path().join(format!("{role}_rerun")),
+            &["--wait", "block"],
+        );
+        assert!(
+            o.status.success(),
+            "rerun after killing the {role}: {}",
+            stderr(&o)
+        );
+    }
+}
+
+#[test]
+fn a_hung_child_times_out_with_its_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let (child, out, _, controller) = start_long(
+        dir.path(),
+        "hung",
+        &["--wait", "block", "--peer-timeout", "1"],
+    );
+    signal(controller, "-STOP");
+    let (o, _) = wait_exit(child, Duration::from_secs(20));
+    // The supervisor has killed it by now; a stopped process that survived must not linger.
+    let _ = Command::new("kill")
+        .arg("-CONT")
+        .arg(controller.to_string())
+        .status();
+    let err = stderr(&o);
+    assert!(!o.status.success());
+    assert!(err.contains("no answer from the controller"), "{err}");
+    assert_eq!(summary(&out)["completed"], false);
+}
+
+#[test]
+fn ctrl_c_stops_every_process_and_keeps_the_trace() {
+    let dir = tempfile::tempdir().unwrap();
+    let (child, out, plant, controller) = start_long(dir.path(), "ctrl_c", &["--wait", "block"]);
+    signal(child.id(), "-INT");
+    let (o, _) = wait_exit(child, Duration::from_secs(10));
+    let err = stderr(&o);
+    assert!(!o.status.success());
+    assert!(err.contains("interrupted"), "{err}");
+    let s = summary(&out);
+    assert_eq!(s["completed"], false);
+    assert!(s["steps_completed"].as_u64().unwrap() > 0);
+    // Both children are gone.
+    for pid in [plant, controller] {
+        let alive = Path::new(&format!("/proc/{pid}")).exists()
+            && !std::fs::read_to_string(format!("/proc/{pid}/stat"))
+                .unwrap_or_default()
+                .contains(") Z");
+        assert!(!alive, "child {pid} still runs");
+    }
+}
+
+#[test]
+fn a_child_of_another_wire_version_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = scenario(dir.path(), "14dof_13ms", 0.5);
+    let o = command(&s, &dir.path().join("v"), &["--wait", "block"])
+        .env("VDYN_TEST_WIRE_VERSION", "99")
+        .output()
+        .unwrap();
+    let err = stderr(&o);
+    assert!(!o.status.success());
+    assert!(err.contains("wire-contract version 99"), "{err}");
+}
