@@ -39,7 +39,7 @@ pub use model::{Chapter, ControllerModel};
 
 /// What the driver asks for at one step.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize)]
 #[type_name("vdyn::controller::DriverRequest@1")]
 pub struct DriverRequest {
     /// δ_in: road-wheel angle of the front wheels the driver steers [rad].
@@ -53,7 +53,7 @@ pub struct DriverRequest {
 
 /// What a controller reports about its last step, for recording (fixed-size).
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize)]
 #[type_name("vdyn::controller::Telemetry@1")]
 pub struct Telemetry {
     /// r_ref [rad/s].

@@ -173,7 +173,7 @@ fn range_of(i: usize) -> f64 {
 }
 
 /// Per-actuator effectiveness factors Λ (1 = healthy): the plant's secret.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Effectiveness {
     /// Steering actuators: the angle that acts is this times the commanded angle.
     pub steer: [f64; WHEELS],

@@ -11,13 +11,14 @@
 
 use iceoryx2_bb_derive_macros::ZeroCopySend;
 use iceoryx2_bb_elementary_traits::zero_copy_send::ZeroCopySend;
+use serde::{Deserialize, Serialize};
 
 /// Number of wheels.
 pub const WHEELS: usize = 4;
 
 /// What the plant is commanded at one step: driver and actuator inputs and the road.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize)]
 #[type_name("vdyn::plant::PlantInput@1")]
 pub struct PlantInput {
     /// δ_i: road-wheel steering angles, positive to the left [rad].
@@ -37,7 +38,7 @@ pub struct PlantInput {
 
 /// What the car's sensors measure (SPEC section 5). The controller sees this and nothing else.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize)]
 #[type_name("vdyn::plant::SensorMeasurement@1")]
 pub struct SensorMeasurement {
     /// Step index the measurement belongs to.
@@ -130,7 +131,7 @@ pub mod idx {
 /// Forces, slips and accelerations that go with a state: what the model computed on its way to
 /// the derivative.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize)]
 #[type_name("vdyn::plant::TireState@1")]
 pub struct TireState {
     /// F_xi: longitudinal tire force in the wheel frame [N].
@@ -158,7 +159,7 @@ pub struct TireState {
 /// The full truth of one step, for recording: the state, the tire forces, and the actuator
 /// values that actually acted (after the plant's secret effectiveness factors).
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize)]
 #[type_name("vdyn::plant::TruthState@1")]
 pub struct TruthState {
     /// Step index.

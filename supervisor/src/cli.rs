@@ -47,12 +47,28 @@ pub enum Command {
     Run(RunArgs),
     /// Run every controller (and comparator) over scenarios and print a Markdown outcome table.
     Compare(CompareArgs),
+    /// Turn a binary trace (trace.bin) back into trace.csv and summary.json, or check it against
+    /// a rerun of its scenario.
+    Replay(ReplayArgs),
     /// The plant process of a multi-process run (started by `run`, not by hand).
     #[command(hide = true)]
     PlantProcess(ChildArgs),
     /// The controller process of a multi-process run (started by `run`, not by hand).
     #[command(hide = true)]
     ControllerProcess(ChildArgs),
+}
+
+/// Arguments of `supervisor replay`.
+#[derive(Debug, Args)]
+pub struct ReplayArgs {
+    /// The binary trace.
+    pub trace: PathBuf,
+    /// Write trace.csv and summary.json here.
+    #[arg(long, required_unless_present = "check")]
+    pub out: Option<PathBuf>,
+    /// Rerun the scenario in-process and compare every step, bit for bit.
+    #[arg(long)]
+    pub check: bool,
 }
 
 /// Arguments of the child processes.
@@ -156,6 +172,9 @@ pub enum CliError {
     /// The run failed (the error says where the partial outputs are).
     #[error(transparent)]
     Run(#[from] RunError),
+    /// A replay failed.
+    #[error(transparent)]
+    Replay(#[from] Box<crate::replay::ReplayError>),
     /// A comparison failed.
     #[error(transparent)]
     Compare(#[from] Box<crate::compare::CompareError>),
@@ -166,6 +185,27 @@ pub fn execute(cli: Cli, stdout: &mut dyn Write) -> Result<(), CliError> {
     match cli.command {
         Command::Tire(args) => tire(args, stdout),
         Command::Run(args) => run_scenario(args, stdout),
+        Command::Replay(args) => {
+            if args.check {
+                let n = crate::replay::check(&args.trace).map_err(Box::new)?;
+                let _ = writeln!(
+                    stdout,
+                    "{}: {n} steps, every one the same bits as a rerun",
+                    args.trace.display()
+                );
+            }
+            if let Some(out) = &args.out {
+                let r = crate::replay::to_csv(&args.trace, out).map_err(Box::new)?;
+                let _ = writeln!(
+                    stdout,
+                    "{}: {} trace rows in {}",
+                    args.trace.display(),
+                    r.summary.trace_rows,
+                    out.display()
+                );
+            }
+            Ok(())
+        }
         Command::PlantProcess(args) => child(args, "plant"),
         Command::ControllerProcess(args) => child(args, "controller"),
         Command::Compare(args) => {

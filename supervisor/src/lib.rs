@@ -25,11 +25,13 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod binary;
 pub mod cli;
 pub mod closed_loop;
 pub mod compare;
 pub mod profile;
 pub mod record;
+pub mod replay;
 pub mod run;
 pub mod runtime;
 pub mod scenario;

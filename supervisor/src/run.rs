@@ -30,6 +30,7 @@
 //! assert_eq!(report.summary.trace_rows, 6); // t = 0, 0.1, ..., 0.5
 //! ```
 
+use crate::binary::{BINARY_FILE, BinaryWriter, Header, Record};
 use crate::closed_loop::{self, Tracker};
 use crate::record::{LOOP_COLUMNS, LoopRow};
 use crate::record::{
@@ -68,6 +69,9 @@ pub enum RunError {
     /// version; or Ctrl-C.
     #[error(transparent)]
     Runtime(Box<crate::runtime::multi::RuntimeError>),
+    /// The binary trace could not be written.
+    #[error(transparent)]
+    Binary(Box<crate::binary::BinaryError>),
     /// The output directory could not be created.
     #[error("{dir}: cannot create the output directory: {source}")]
     OutputDir {
@@ -139,7 +143,7 @@ pub fn run_multi(
 }
 
 /// The plant's secrets at a step: what the scenario's events have set so far.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Secrets {
     /// Actuator effectiveness.
     pub effectiveness: Effectiveness,
@@ -158,7 +162,7 @@ impl Default for Secrets {
 }
 
 /// What the run loop asks of a stepper at step k.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct StepRequest {
     /// k.
     pub step: u64,
@@ -284,6 +288,16 @@ pub fn run_with(
     let trace_path = out_dir.join(TRACE_FILE);
     let summary_path = out_dir.join(SUMMARY_FILE);
     let mut trace = TraceWriter::create(&trace_path)?;
+    let header = Header {
+        magic: crate::binary::MAGIC,
+        wire_version: crate::runtime::wire::WIRE_VERSION,
+        scenario_file: scenario.file.clone(),
+        scenario: scenario.name.clone(),
+        controller: spec.controller.name().to_string(),
+        steps: scenario.steps,
+    };
+    let mut binary = BinaryWriter::create(&out_dir.join(BINARY_FILE), &header)
+        .map_err(|e| RunError::Binary(Box::new(e)))?;
 
     let started = Instant::now();
     let mut extremes = Extremes::default();
@@ -291,6 +305,7 @@ pub fn run_with(
     extremes.observe(&truth);
     let mut driver = driver_at(0.0);
     tracker.start(&truth, driver.front_steer);
+    let initial_written = binary.write(&Record::Initial(truth));
     let mut next_event = 0;
     let mut controller_steps = 0u64;
     let mut secrets = Secrets::default();
@@ -302,6 +317,10 @@ pub fn run_with(
         controller_steps,
     );
     let mut failure: Option<(RunError, String)> = None;
+    if let Err(e) = initial_written {
+        let message = e.to_string();
+        failure = Some((RunError::Binary(Box::new(e)), message));
+    }
     let mut recorded = match trace.write_loop(&truth, &row) {
         Ok(()) => Some(0),
         Err(e) => {
@@ -355,6 +374,15 @@ pub fn run_with(
                 }
             };
             done = k + 1;
+            if let Err(e) = binary.write(&Record::Step {
+                request,
+                truth,
+                telemetry,
+            }) {
+                let message = e.to_string();
+                failure = Some((RunError::Binary(Box::new(e)), message));
+                break;
+            }
             extremes.observe(&truth);
             tracker.step(&truth, driver.front_steer, scenario.step);
             row = loop_row(&driver, &tracker, &telemetry, next_event, controller_steps);
@@ -429,6 +457,17 @@ pub fn run_with(
         real_time_factor: if wall > 0.0 { simulated / wall } else { 0.0 },
         trace_rows: rows,
     };
+    // The end marker; a failure to write it leaves a file that still reads up to its last step.
+    let ended = binary
+        .write(&Record::End {
+            completed: summary.completed,
+            error: summary.error.clone(),
+        })
+        .and_then(|()| binary.finish());
+    if let (Err(e), None) = (ended, &failure) {
+        let message = e.to_string();
+        failure = Some((RunError::Binary(Box::new(e)), message));
+    }
     let written = write_json(&summary_path, &summary)
         .and_then(|()| write_json(&out_dir.join(TIMING_FILE), &timing));
     match (failure, written) {

@@ -285,3 +285,44 @@ fn a_child_of_another_wire_version_is_refused() {
     assert!(!o.status.success());
     assert!(err.contains("wire-contract version 99"), "{err}");
 }
+
+#[test]
+fn the_binary_trace_replays_to_the_same_csv_and_checks_against_a_rerun() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = scenario(dir.path(), "3dof_20ms_rear_right_traction_loss", 4.0);
+    let recorded = dir.path().join("recorded");
+    let o = run(&s, &recorded, &["--wait", "block"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let bin = recorded.join("trace.bin");
+    let replayed = dir.path().join("replayed");
+    let o = Command::new(env!("CARGO_BIN_EXE_supervisor"))
+        .args([
+            "replay",
+            bin.to_str().unwrap(),
+            "--check",
+            "--out",
+            replayed.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        said.contains("8000 steps, every one the same bits"),
+        "{said}"
+    );
+    same_files(&recorded, &replayed);
+
+    // A damaged file is refused with its name, not a panic.
+    let bad = dir.path().join("bad.bin");
+    std::fs::write(&bad, b"not a trace at all").unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_supervisor"))
+        .args(["replay", bad.to_str().unwrap(), "--check"])
+        .output()
+        .unwrap();
+    let err = stderr(&o);
+    assert!(
+        !o.status.success() && err.contains("bad.bin") && !err.contains("panicked"),
+        "{err}"
+    );
+}
