@@ -149,6 +149,10 @@ pub struct RunArgs {
     /// Seconds to wait for an answer from a live process before calling it hung.
     #[arg(long, default_value_t = 10.0)]
     pub peer_timeout: f64,
+    /// Pace the run: simulated seconds per wall-clock second (1 is real time) [default: as fast
+    /// as possible].
+    #[arg(long)]
+    pub pace: Option<f64>,
 }
 
 /// Why a command failed.
@@ -247,8 +251,16 @@ fn run_scenario(args: RunArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
         })?;
         scenario = scenario.with_controller(kind)?;
     }
+    if let Some(p) = args.pace {
+        if !(p.is_finite() && p > 0.0) {
+            return Err(CliError::Controller(format!(
+                "--pace must be a positive rate, got {p}"
+            )));
+        }
+    }
     let report = if args.in_process {
-        run::run(&scenario, &args.out)?
+        let mut stepper = run::InProcess::new(&scenario)?;
+        run::run_paced(&scenario, &args.out, &mut stepper, args.pace)?
     } else {
         let wait = WaitStrategy::parse(&args.wait).ok_or_else(|| {
             CliError::Controller(format!(
@@ -267,6 +279,7 @@ fn run_scenario(args: RunArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
             wait,
             timeout: Duration::from_secs_f64(args.peer_timeout),
             program,
+            pace: args.pace,
         };
         install_ctrl_c();
         run::run_multi(&scenario, &args.out, &options)?

@@ -139,7 +139,7 @@ pub fn run_multi(
     let _ = InProcess::new(scenario)?;
     let mut stepper = crate::runtime::multi::MultiProcess::launch(scenario, options)
         .map_err(|e| RunError::Runtime(Box::new(e)))?;
-    run_with(scenario, out_dir, &mut stepper)
+    run_paced(scenario, out_dir, &mut stepper, options.pace)
 }
 
 /// The plant's secrets at a step: what the scenario's events have set so far.
@@ -275,6 +275,18 @@ pub fn run_with(
     out_dir: &Path,
     stepper: &mut dyn Stepper,
 ) -> Result<RunReport, RunError> {
+    run_paced(scenario, out_dir, stepper, None)
+}
+
+/// [`run_with`], paced: with `pace = Some(r)`, step k starts no earlier than t_k/r seconds of
+/// wall-clock time after the start (r = 1 is real time); `None` runs as fast as possible. Pacing
+/// changes when the steps run, never what they compute.
+pub fn run_paced(
+    scenario: &Scenario,
+    out_dir: &Path,
+    stepper: &mut dyn Stepper,
+    pace: Option<f64>,
+) -> Result<RunReport, RunError> {
     let file = scenario.file.display().to_string();
     let spec = &scenario.closed_loop;
     let ratio = scenario.control_ratio();
@@ -333,6 +345,13 @@ pub fn run_with(
     if failure.is_none() {
         for k in 0..scenario.steps {
             let t = k as f64 * scenario.step;
+            if let Some(rate) = pace {
+                let due = started + std::time::Duration::from_secs_f64(t / rate);
+                let now = Instant::now();
+                if due > now {
+                    std::thread::sleep(due - now);
+                }
+            }
             next_event = spec.apply_events(&mut secrets, t, next_event);
             driver = driver_at(t);
             let control = k.is_multiple_of(ratio);

@@ -326,3 +326,23 @@ fn the_binary_trace_replays_to_the_same_csv_and_checks_against_a_rerun() {
         "{err}"
     );
 }
+
+#[test]
+fn pacing_changes_when_steps_run_not_what_they_compute() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = scenario(dir.path(), "14dof_13ms", 1.0);
+    let fast = dir.path().join("fast");
+    let paced = dir.path().join("paced");
+    let o = run(&s, &fast, &["--in-process"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // Ten times real time: at least 0.1 s of wall clock for 1 s simulated.
+    let o = run(&s, &paced, &["--pace", "10", "--wait", "block"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    same_files(&fast, &paced);
+    let timing: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(paced.join("timing.json")).unwrap()).unwrap();
+    assert!(
+        timing["wall_time_s"].as_f64().unwrap() >= 0.1 * 0.999,
+        "{timing}"
+    );
+}

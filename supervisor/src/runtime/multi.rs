@@ -30,6 +30,8 @@ pub struct MultiOptions {
     pub timeout: Duration,
     /// The program to run as the plant and the controller (this executable by default).
     pub program: PathBuf,
+    /// Real-time pacing: simulated seconds per wall second (`None`: as fast as possible).
+    pub pace: Option<f64>,
 }
 
 /// Why the multi-process runtime failed.
