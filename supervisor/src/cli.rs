@@ -251,12 +251,12 @@ fn run_scenario(args: RunArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
         })?;
         scenario = scenario.with_controller(kind)?;
     }
-    if let Some(p) = args.pace {
-        if !(p.is_finite() && p > 0.0) {
-            return Err(CliError::Controller(format!(
-                "--pace must be a positive rate, got {p}"
-            )));
-        }
+    if let Some(p) = args.pace
+        && !(p.is_finite() && p > 0.0)
+    {
+        return Err(CliError::Controller(format!(
+            "--pace must be a positive rate, got {p}"
+        )));
     }
     let report = if args.in_process {
         let mut stepper = run::InProcess::new(&scenario)?;
