@@ -16,7 +16,7 @@
 //! ```
 
 use crate::run::{self, RunError};
-use crate::runtime::channel::{INTERRUPTED, WaitStrategy};
+use crate::runtime::channel::{INTERRUPTED, PAUSED, WaitStrategy};
 use crate::runtime::multi::MultiOptions;
 use crate::runtime::processes::{self, ChildOptions};
 use crate::scenario::{Scenario, ScenarioError};
@@ -258,6 +258,8 @@ fn run_scenario(args: RunArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
             "--pace must be a positive rate, got {p}"
         )));
     }
+    install_ctrl_c();
+    listen_to_stdin();
     let report = if args.in_process {
         let mut stepper = run::InProcess::new(&scenario)?;
         run::run_paced(&scenario, &args.out, &mut stepper, args.pace)?
@@ -281,7 +283,6 @@ fn run_scenario(args: RunArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
             program,
             pace: args.pace,
         };
-        install_ctrl_c();
         run::run_multi(&scenario, &args.out, &options)?
     };
     let s = &report.summary;
@@ -313,6 +314,24 @@ fn run_scenario(args: RunArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
 /// flush the trace and mark the summary incomplete.
 fn install_ctrl_c() {
     let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, std::sync::atomic::Ordering::Relaxed));
+}
+
+/// Reads `pause`, `resume` and `stop` from standard input while a run goes (an interactive
+/// terminal, or a program driving the supervisor). End of input changes nothing.
+fn listen_to_stdin() {
+    use std::io::BufRead;
+    use std::sync::atomic::Ordering::Relaxed;
+    std::thread::spawn(|| {
+        for line in std::io::stdin().lock().lines() {
+            let Ok(line) = line else { break };
+            match line.trim() {
+                "pause" | "p" => PAUSED.store(true, Relaxed),
+                "resume" | "r" => PAUSED.store(false, Relaxed),
+                "stop" | "q" => INTERRUPTED.store(true, Relaxed),
+                _ => {}
+            }
+        }
+    });
 }
 
 /// A child process: runs its role; exits with its own code (never returns).

@@ -311,7 +311,7 @@ pub fn run_paced(
     let mut binary = BinaryWriter::create(&out_dir.join(BINARY_FILE), &header)
         .map_err(|e| RunError::Binary(Box::new(e)))?;
 
-    let started = Instant::now();
+    let mut started = Instant::now();
     let mut extremes = Extremes::default();
     let mut truth = stepper.initial();
     extremes.observe(&truth);
@@ -345,6 +345,15 @@ pub fn run_paced(
     if failure.is_none() {
         for k in 0..scenario.steps {
             let t = k as f64 * scenario.step;
+            let mut paused_for = std::time::Duration::ZERO;
+            while crate::runtime::channel::PAUSED.load(std::sync::atomic::Ordering::Relaxed)
+                && !crate::runtime::channel::INTERRUPTED.load(std::sync::atomic::Ordering::Relaxed)
+            {
+                std::thread::sleep(std::time::Duration::from_millis(5));
+                paused_for += std::time::Duration::from_millis(5);
+            }
+            // A paced run resumes at its pace, not by catching up on the pause.
+            started += paused_for;
             if let Some(rate) = pace {
                 let due = started + std::time::Duration::from_secs_f64(t / rate);
                 let now = Instant::now();

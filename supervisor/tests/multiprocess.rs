@@ -346,3 +346,39 @@ fn pacing_changes_when_steps_run_not_what_they_compute() {
         "{timing}"
     );
 }
+
+#[test]
+fn a_paused_run_resumes_and_computes_the_same_bytes() {
+    use std::io::Write;
+    let dir = tempfile::tempdir().unwrap();
+    let s = scenario(dir.path(), "14dof_13ms", 3.0);
+    let reference = dir.path().join("reference");
+    let o = run(&s, &reference, &["--in-process"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // Paced so that the run is still going when it is paused; the pause (1.5 s) is longer than
+    // the peer timeout (1 s): a paused supervisor must not look like a hung one.
+    let out = dir.path().join("paused");
+    let mut child = command(
+        &s,
+        &out,
+        &["--wait", "block", "--pace", "4", "--peer-timeout", "1"],
+    )
+    .stdin(Stdio::piped())
+    .stdout(Stdio::null())
+    .stderr(Stdio::piped())
+    .spawn()
+    .unwrap();
+    let mut stdin = child.stdin.take().unwrap();
+    std::thread::sleep(Duration::from_millis(300));
+    writeln!(stdin, "pause").unwrap();
+    std::thread::sleep(Duration::from_millis(1500));
+    writeln!(stdin, "resume").unwrap();
+    let (o, _) = wait_exit(child, Duration::from_secs(30));
+    assert!(o.status.success(), "{}", stderr(&o));
+    same_files(&reference, &out);
+    // The pause held the run: 0.75 s of paced stepping plus 1.5 s paused (a lower bound only,
+    // which a loaded machine can only raise).
+    let timing: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("timing.json")).unwrap()).unwrap();
+    assert!(timing["wall_time_s"].as_f64().unwrap() >= 2.0, "{timing}");
+}

@@ -19,8 +19,14 @@ pub type Svc = ipc::Service;
 /// How often a waiting receiver checks that its peers are alive.
 pub const LIVENESS_PERIOD: Duration = Duration::from_millis(50);
 
-/// Set by the Ctrl-C handler: every wait gives up with [`RecvError::Interrupted`].
+/// Set by the Ctrl-C handler (or a `stop` typed on the supervisor's stdin): every wait gives up
+/// with [`RecvError::Interrupted`].
 pub static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+/// Set while the user has paused the run (`pause` on the supervisor's stdin, `resume` clears it):
+/// the run loop holds before its next step; the children wait on the supervisor's liveness, not
+/// on a timeout, so a pause of any length is safe.
+pub static PAUSED: AtomicBool = AtomicBool::new(false);
 
 /// How a receiver waits for the next sample.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

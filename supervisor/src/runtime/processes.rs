@@ -123,13 +123,15 @@ pub fn plant_main(o: &ChildOptions) -> Result<(), String> {
     let mut telemetry = Telemetry::default();
     let mut failed = false;
     loop {
+        // The supervisor may pause for as long as the user likes: its liveness, not a timeout,
+        // ends this wait.
         let s = steps
             .receive(
                 &node,
                 o.wait,
                 "supervisor",
                 &[("supervisor", supervisor)],
-                o.timeout,
+                Duration::MAX / 4,
             )
             .map_err(|x| x.to_string())?;
         if s.kind == kind::STOP {
