@@ -358,6 +358,7 @@ fn a_paused_run_resumes_and_computes_the_same_bytes() {
     // Paced so that the run is still going when it is paused; the pause (1.5 s) is longer than
     // the peer timeout (1 s): a paused supervisor must not look like a hung one.
     let out = dir.path().join("paused");
+    let spawned = Instant::now();
     let mut child = command(
         &s,
         &out,
@@ -377,8 +378,10 @@ fn a_paused_run_resumes_and_computes_the_same_bytes() {
     assert!(o.status.success(), "{}", stderr(&o));
     same_files(&reference, &out);
     // The pause held the run: 0.75 s of paced stepping plus 1.5 s paused (a lower bound only,
-    // which a loaded machine can only raise).
-    let timing: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("timing.json")).unwrap()).unwrap();
-    assert!(timing["wall_time_s"].as_f64().unwrap() >= 2.0, "{timing}");
+    // which a loaded machine can only raise). timing.json leaves the pause out of its wall time.
+    let total = spawned.elapsed();
+    assert!(
+        total >= Duration::from_millis(2200),
+        "the run took {total:?}: the pause did not hold"
+    );
 }
