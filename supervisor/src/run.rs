@@ -377,19 +377,12 @@ pub fn run_paced(
                     truth = after;
                     telemetry
                 }
-                Err(StepFailed::Plant(message)) => {
-                    let error = RunError::Step {
-                        file: file.clone(),
-                        message: message.clone(),
-                        rows: 0,
-                        trace: trace_path.display().to_string(),
-                        summary: summary_path.display().to_string(),
+                Err(failed) => {
+                    // The plant's message names its step; a runtime failure gets it here.
+                    let message = match failed {
+                        StepFailed::Plant(message) => message,
+                        StepFailed::Runtime(error) => format!("step {k} (t = {t:.6} s): {error}"),
                     };
-                    failure = Some((error, message));
-                    break;
-                }
-                Err(StepFailed::Runtime(error)) => {
-                    let message = format!("step {k} (t = {t:.6} s): {error}");
                     let error = RunError::Step {
                         file: file.clone(),
                         message: message.clone(),

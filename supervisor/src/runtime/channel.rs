@@ -116,8 +116,31 @@ pub fn node(name: &str) -> Result<Node<Svc>, ChannelError> {
         .map_err(ipc)
 }
 
-fn service_name(prefix: &str, name: &str) -> Result<ServiceName, ChannelError> {
-    ServiceName::new(&format!("{prefix}/{name}")).map_err(ipc)
+/// The pub-sub service `<prefix>/<name>` of `T` and the event service of the same name.
+type Services<T> = (
+    publish_subscribe::PortFactory<Svc, T, ()>,
+    event::PortFactory<Svc>,
+);
+
+fn open_services<T: Debug + ZeroCopySend + Copy + 'static>(
+    node: &Node<Svc>,
+    prefix: &str,
+    name: &str,
+) -> Result<Services<T>, ChannelError> {
+    let n = ServiceName::new(&format!("{prefix}/{name}")).map_err(ipc)?;
+    let service = node
+        .service_builder(&n)
+        .publish_subscribe::<T>()
+        .max_publishers(2)
+        .max_subscribers(8)
+        .open_or_create()
+        .map_err(ipc)?;
+    let events = node
+        .service_builder(&n)
+        .event()
+        .open_or_create()
+        .map_err(ipc)?;
+    Ok((service, events))
 }
 
 /// The sending end of a channel.
@@ -130,19 +153,7 @@ pub struct Sender<T: Debug + ZeroCopySend + Copy + 'static> {
 impl<T: Debug + ZeroCopySend + Copy + 'static> Sender<T> {
     /// Opens (or creates) the service `<prefix>/<name>` and a publisher on it.
     pub fn open(node: &Node<Svc>, prefix: &str, name: &str) -> Result<Self, ChannelError> {
-        let n = service_name(prefix, name)?;
-        let service = node
-            .service_builder(&n)
-            .publish_subscribe::<T>()
-            .max_publishers(2)
-            .max_subscribers(8)
-            .open_or_create()
-            .map_err(ipc)?;
-        let events = node
-            .service_builder(&n)
-            .event()
-            .open_or_create()
-            .map_err(ipc)?;
+        let (service, events) = open_services::<T>(node, prefix, name)?;
         Ok(Self {
             publisher: service.publisher_builder().create().map_err(ipc)?,
             notifier: events.notifier_builder().create().map_err(ipc)?,
@@ -175,19 +186,7 @@ pub struct Receiver<T: Debug + ZeroCopySend + Copy + 'static> {
 impl<T: Debug + ZeroCopySend + Copy + 'static> Receiver<T> {
     /// Opens (or creates) the service `<prefix>/<name>` and a subscriber on it.
     pub fn open(node: &Node<Svc>, prefix: &str, name: &str) -> Result<Self, ChannelError> {
-        let n = service_name(prefix, name)?;
-        let service = node
-            .service_builder(&n)
-            .publish_subscribe::<T>()
-            .max_publishers(2)
-            .max_subscribers(8)
-            .open_or_create()
-            .map_err(ipc)?;
-        let events = node
-            .service_builder(&n)
-            .event()
-            .open_or_create()
-            .map_err(ipc)?;
+        let (service, events) = open_services::<T>(node, prefix, name)?;
         Ok(Self {
             subscriber: service.subscriber_builder().create().map_err(ipc)?,
             listener: events.listener_builder().create().map_err(ipc)?,
