@@ -210,11 +210,24 @@ fn a_killed_child_is_reported_by_name_and_step_and_a_rerun_works() {
             "{}",
             s["error"]
         );
-        let rows = std::fs::read_to_string(out.join("trace.csv"))
-            .unwrap()
+        // The trace is kept up to the failure: it ends with the last good state, the step the
+        // summary says completed.
+        let trace = std::fs::read_to_string(out.join("trace.csv")).unwrap();
+        let last_step: u64 = trace
             .lines()
-            .count();
-        assert!(rows > 2, "the trace up to the failure is kept");
+            .last()
+            .unwrap()
+            .split(',')
+            .nth(1)
+            .unwrap()
+            .parse()
+            .unwrap();
+        assert_eq!(
+            Some(last_step),
+            s["steps_completed"].as_u64(),
+            "the trace ends at the failure"
+        );
+        assert!(last_step > 0, "the run had stepped before the kill");
         // No stale resources: an immediate rerun works.
         let s = scenario(dir.path(), "14dof_13ms", 0.5);
         let o = run(
