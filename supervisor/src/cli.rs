@@ -17,6 +17,7 @@
 
 use crate::run::{self, RunError};
 use crate::runtime::channel::{INTERRUPTED, PAUSED, WaitStrategy};
+use crate::runtime::monitor::{self, MonitorPublisher};
 use crate::runtime::multi::MultiOptions;
 use crate::runtime::processes::{self, ChildOptions};
 use crate::scenario::{Scenario, ScenarioError};
@@ -25,7 +26,7 @@ use clap::{Args, Parser, Subcommand};
 use controller::ControllerKind;
 use plant::{ParamsError, VehicleParams};
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 /// The supervisor of the thesis' vehicle models.
@@ -50,6 +51,9 @@ pub enum Command {
     /// Turn a binary trace (trace.bin) back into trace.csv and summary.json, or check it against
     /// a rerun of its scenario.
     Replay(ReplayArgs),
+    /// Attach to a running simulation and show it live (read-only; detach with Ctrl-C), or list
+    /// the running simulations.
+    Monitor(MonitorArgs),
     /// The plant process of a multi-process run (started by `run`, not by hand).
     #[command(hide = true)]
     PlantProcess(ChildArgs),
@@ -69,6 +73,26 @@ pub struct ReplayArgs {
     /// Rerun the scenario in-process and compare every step, bit for bit.
     #[arg(long)]
     pub check: bool,
+}
+
+/// Arguments of `supervisor monitor`.
+#[derive(Debug, Args)]
+pub struct MonitorArgs {
+    /// Attach to the run writing to this output directory [default: the only run going].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// List the running simulations and exit.
+    #[arg(long)]
+    pub list: bool,
+    /// Print every row received as trace.csv rows (the same columns and bytes), header first.
+    #[arg(long)]
+    pub csv: bool,
+    /// Seconds between status lines (without --csv).
+    #[arg(long, default_value_t = 0.5)]
+    pub period: f64,
+    /// Seconds to wait for the run to appear.
+    #[arg(long, default_value_t = 10.0)]
+    pub wait_for: f64,
 }
 
 /// Arguments of the child processes.
@@ -182,6 +206,9 @@ pub enum CliError {
     /// A comparison failed.
     #[error(transparent)]
     Compare(#[from] Box<crate::compare::CompareError>),
+    /// The monitor could not attach, or its run went away.
+    #[error("monitor: {0}")]
+    Monitor(#[from] crate::runtime::monitor::MonitorError),
 }
 
 /// Carries out a parsed command; what the command prints goes to `stdout`.
@@ -210,6 +237,7 @@ pub fn execute(cli: Cli, stdout: &mut dyn Write) -> Result<(), CliError> {
             }
             Ok(())
         }
+        Command::Monitor(args) => monitor(args, stdout),
         Command::PlantProcess(args) => child(args, "plant"),
         Command::ControllerProcess(args) => child(args, "controller"),
         Command::Compare(args) => {
@@ -260,9 +288,21 @@ fn run_scenario(args: RunArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
     }
     install_ctrl_c();
     listen_to_stdin();
+    // A monitor is a courtesy: a run goes on without one if iceoryx2 cannot offer it.
+    let mut publisher = match MonitorPublisher::open(&scenario, &args.out) {
+        Ok(p) => Some(p),
+        Err(e) => {
+            eprintln!("warning: no monitor can attach to this run: {e}");
+            None
+        }
+    };
+    let observer: &mut dyn run::Observer = match &mut publisher {
+        Some(p) => p,
+        None => &mut (),
+    };
     let report = if args.in_process {
         let mut stepper = run::InProcess::new(&scenario)?;
-        run::run_paced(&scenario, &args.out, &mut stepper, args.pace)?
+        run::run_observed(&scenario, &args.out, &mut stepper, args.pace, observer)?
     } else {
         let wait = WaitStrategy::parse(&args.wait).ok_or_else(|| {
             CliError::Controller(format!(
@@ -283,7 +323,7 @@ fn run_scenario(args: RunArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
             program,
             pace: args.pace,
         };
-        run::run_multi(&scenario, &args.out, &options)?
+        run::run_multi(&scenario, &args.out, &options, observer)?
     };
     let s = &report.summary;
     let t = &report.timing;
@@ -308,6 +348,137 @@ fn run_scenario(args: RunArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
         s.max_lateral_deviation_m,
     );
     Ok(())
+}
+
+/// `supervisor monitor`: list the runs, or attach to one and print it until it ends.
+fn monitor(args: MonitorArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
+    use crate::runtime::wire::run_state;
+    let positive = |v: f64, what: &str| {
+        if v.is_finite() && v >= 0.0 {
+            Ok(Duration::from_secs_f64(v))
+        } else {
+            Err(CliError::Controller(format!(
+                "--{what} must be a number of seconds >= 0, got {v}"
+            )))
+        }
+    };
+    let period = positive(args.period, "period")?;
+    let wait = positive(args.wait_for, "wait-for")?;
+    let out = |e: std::io::Error| CliError::Stdout(e);
+    if args.list {
+        let runs = monitor::list_runs()?;
+        if runs.is_empty() {
+            writeln!(stdout, "no simulation is running").map_err(out)?;
+        }
+        for r in runs {
+            writeln!(
+                stdout,
+                "{}: {} controller, step {} of {}, pid {}, writing to {}",
+                r.scenario,
+                r.controller,
+                r.step,
+                r.steps,
+                r.pid,
+                r.out_dir.display()
+            )
+            .map_err(out)?;
+        }
+        return Ok(());
+    }
+    install_ctrl_c();
+    let mut m = monitor::Monitor::attach(args.out.as_deref(), wait)?;
+    /// Where the monitor writes: trace rows, or status lines.
+    enum Sink<'a> {
+        Csv(Box<crate::record::TraceWriter<&'a mut dyn Write>>),
+        Text(&'a mut dyn Write),
+    }
+    let mut sink = if args.csv {
+        Sink::Csv(Box::new(
+            crate::record::TraceWriter::to_writer(stdout, Path::new("standard output"))
+                .map_err(|e| CliError::Controller(e.to_string()))?,
+        ))
+    } else {
+        writeln!(
+            stdout,
+            "attached to {} ({} controller, {} steps) writing to {}",
+            m.info.scenario,
+            m.info.controller,
+            m.info.steps,
+            m.info.out_dir.display()
+        )
+        .map_err(out)?;
+        Sink::Text(stdout)
+    };
+    // The CSV mode prints every row, so it polls often; a status line needs only the latest.
+    let poll = match sink {
+        Sink::Csv(_) => Duration::from_millis(10),
+        Sink::Text(_) => period,
+    };
+    let mut samples = Vec::with_capacity(monitor::MONITOR_QUEUE);
+    let mut last_step = None;
+    loop {
+        m.drain(&mut samples)?;
+        // The final sample repeats the last row with the run's end state.
+        let end = samples
+            .iter()
+            .map(|s| s.state)
+            .find(|&state| state != run_state::RUNNING);
+        // A reader that stops (`| head`) ends the monitor, not the run.
+        let written = match &mut sink {
+            Sink::Csv(w) => samples
+                .iter()
+                .filter(|s| s.state == run_state::RUNNING)
+                .try_for_each(|s| w.write_loop(&s.truth, &s.row))
+                .and_then(|()| w.flush())
+                .is_ok(),
+            Sink::Text(w) => match samples.last() {
+                Some(s) if last_step != Some(s.truth.step) => {
+                    last_step = Some(s.truth.step);
+                    writeln!(w, "{}", status_line(s)).is_ok()
+                }
+                _ => true,
+            },
+        };
+        if !written {
+            return Ok(());
+        }
+        if let Some(state) = end {
+            if let Sink::Text(w) = &mut sink {
+                let how = if state == run_state::COMPLETED {
+                    "completed"
+                } else {
+                    "stopped early (see its summary.json)"
+                };
+                let _ = writeln!(w, "the run {how}");
+            }
+            return Ok(());
+        }
+        if INTERRUPTED.load(std::sync::atomic::Ordering::Relaxed) {
+            return Ok(());
+        }
+        std::thread::sleep(poll);
+    }
+}
+
+/// One line of what a vehicle engineer watches: time, speed, yaw rate against its reference,
+/// side slip, distance from the path, ‖θ‖.
+fn status_line(s: &crate::runtime::wire::MonitorSample) -> String {
+    let t = &s.truth;
+    let vx = t.state[plant::signals::idx::VX];
+    let r = t.state[plant::signals::idx::R];
+    format!(
+        "t {:7.3} s (step {} of {})  vx {:6.2} m/s  r {:+.4} rad/s (ref {:+.4})  beta {:+6.2} deg  \
+         off path {:+6.2} m  |theta| {:.3}",
+        t.time,
+        t.step,
+        s.steps,
+        vx,
+        r,
+        s.row[3],
+        t.side_slip().to_degrees(),
+        s.row[7],
+        s.row[30],
+    )
 }
 
 /// Ctrl-C asks the run to stop: the run loop and every wait see the flag, stop the children,

@@ -135,15 +135,16 @@ pub fn trace_columns() -> Vec<String> {
     c
 }
 
-/// Writes `trace.csv`, one row per recorded step.
-pub struct TraceWriter {
-    csv: csv::Writer<File>,
+/// Writes `trace.csv`, one row per recorded step (or the same rows to any writer: a monitor's
+/// standard output).
+pub struct TraceWriter<W: Write = File> {
+    csv: csv::Writer<W>,
     path: PathBuf,
     rows: u64,
     float: ryu::Buffer,
 }
 
-impl std::fmt::Debug for TraceWriter {
+impl<W: Write> std::fmt::Debug for TraceWriter<W> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("TraceWriter")
             .field("path", &self.path)
@@ -165,16 +166,23 @@ fn format_u64(mut v: u64, buf: &mut [u8; 20]) -> &[u8] {
     }
 }
 
-impl TraceWriter {
+impl TraceWriter<File> {
     /// Creates (or truncates) the trace file and writes the header.
     pub fn create(path: &Path) -> Result<Self, RecordError> {
         let file = File::create(path).map_err(|source| RecordError::Create {
             path: path.display().to_string(),
             source,
         })?;
+        Self::to_writer(file, path)
+    }
+}
+
+impl<W: Write> TraceWriter<W> {
+    /// Writes the header to `out`; `name` names it in errors.
+    pub fn to_writer(out: W, name: &Path) -> Result<Self, RecordError> {
         let mut w = Self {
-            csv: csv::Writer::from_writer(file),
-            path: path.to_path_buf(),
+            csv: csv::Writer::from_writer(out),
+            path: name.to_path_buf(),
             rows: 0,
             float: ryu::Buffer::new(),
         };

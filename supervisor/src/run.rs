@@ -134,12 +134,13 @@ pub fn run_multi(
     scenario: &Scenario,
     out_dir: &Path,
     options: &crate::runtime::multi::MultiOptions,
+    observer: &mut dyn Observer,
 ) -> Result<RunReport, RunError> {
     // Refuse what the plant or the controller would refuse before any process starts.
     let _ = InProcess::new(scenario)?;
     let mut stepper = crate::runtime::multi::MultiProcess::launch(scenario, options)
         .map_err(|e| RunError::Runtime(Box::new(e)))?;
-    run_paced(scenario, out_dir, &mut stepper, options.pace)
+    run_observed(scenario, out_dir, &mut stepper, options.pace, observer)
 }
 
 /// The plant's secrets at a step: what the scenario's events have set so far.
@@ -287,6 +288,32 @@ pub fn run_paced(
     stepper: &mut dyn Stepper,
     pace: Option<f64>,
 ) -> Result<RunReport, RunError> {
+    run_observed(scenario, out_dir, stepper, pace, &mut ())
+}
+
+/// Sees every row the run records, as it records it (a monitor's publisher). It cannot change
+/// the run: it gets copies, after the row is written.
+pub trait Observer {
+    /// A row was written to `trace.csv`.
+    fn row(&mut self, truth: &TruthState, row: &LoopRow);
+    /// The run ended (after its last row): `completed` as in `summary.json`.
+    fn end(&mut self, completed: bool, truth: &TruthState, row: &LoopRow);
+}
+
+/// No observer.
+impl Observer for () {
+    fn row(&mut self, _: &TruthState, _: &LoopRow) {}
+    fn end(&mut self, _: bool, _: &TruthState, _: &LoopRow) {}
+}
+
+/// [`run_paced`], showing every recorded row to `observer`.
+pub fn run_observed(
+    scenario: &Scenario,
+    out_dir: &Path,
+    stepper: &mut dyn Stepper,
+    pace: Option<f64>,
+    observer: &mut dyn Observer,
+) -> Result<RunReport, RunError> {
     let file = scenario.file.display().to_string();
     let spec = &scenario.closed_loop;
     let ratio = scenario.control_ratio();
@@ -334,7 +361,10 @@ pub fn run_paced(
         failure = Some((RunError::Binary(Box::new(e)), message));
     }
     let mut recorded = match trace.write_loop(&truth, &row) {
-        Ok(()) => Some(0),
+        Ok(()) => {
+            observer.row(&truth, &row);
+            Some(0)
+        }
         Err(e) => {
             let message = e.to_string();
             failure = Some((e.into(), message));
@@ -372,7 +402,19 @@ pub fn run_paced(
                 control,
                 secrets,
             };
-            let telemetry = match stepper.step(&request) {
+            // Ctrl-C (or `stop` on stdin) ends the run between steps, wherever the steps run.
+            let outcome = if crate::runtime::channel::INTERRUPTED
+                .load(std::sync::atomic::Ordering::Relaxed)
+            {
+                Err(StepFailed::Runtime(RunError::Runtime(Box::new(
+                    crate::runtime::multi::RuntimeError::Peer(
+                        crate::runtime::channel::RecvError::Interrupted,
+                    ),
+                ))))
+            } else {
+                stepper.step(&request)
+            };
+            let telemetry = match outcome {
                 Ok((after, telemetry)) => {
                     truth = after;
                     telemetry
@@ -413,6 +455,7 @@ pub fn run_paced(
                     failure = Some((e.into(), message));
                     break;
                 }
+                observer.row(&truth, &row);
                 recorded = Some(done);
             }
         }
@@ -424,7 +467,9 @@ pub fn run_paced(
         && recorded != Some(done)
     {
         // A write error here is reported by the flush below, or drowned by the step error.
-        let _ = trace.write_loop(&truth, &row);
+        if trace.write_loop(&truth, &row).is_ok() {
+            observer.row(&truth, &row);
+        }
     }
     let rows = trace.rows();
     let flushed = trace.finish();
@@ -491,6 +536,11 @@ pub fn run_paced(
     }
     let written = write_json(&summary_path, &summary)
         .and_then(|()| write_json(&out_dir.join(TIMING_FILE), &timing));
+    observer.end(
+        failure.is_none() && written.is_ok() && summary.completed,
+        &truth,
+        &row,
+    );
     match (failure, written) {
         (Some((e, _)), _) => Err(e),
         (None, Err(e)) => Err(e.into()),

@@ -3,66 +3,11 @@
 //! another wire version.
 
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Output, Stdio};
+use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
-}
-
-/// A thesis case cut to `duration` seconds, written into `dir` (paths made absolute).
-fn scenario(dir: &Path, case: &str, duration: f64) -> PathBuf {
-    let text = std::fs::read_to_string(repo().join(format!("scenarios/{case}.toml"))).unwrap();
-    let abs = |rel: &str| repo().join("scenarios").join(rel).display().to_string();
-    let text = text
-        .replace("duration = 10.0", &format!("duration = {duration:.1}"))
-        .replace(
-            "\"../vehicles/c3_fourteen_dof.toml\"",
-            &format!("{:?}", abs("../vehicles/c3_fourteen_dof.toml")),
-        )
-        .replace(
-            "\"../vehicles/c2_three_dof.toml\"",
-            &format!("{:?}", abs("../vehicles/c2_three_dof.toml")),
-        )
-        .replace(
-            "\"../controllers/fourteen_dof.toml\"",
-            &format!("{:?}", abs("../controllers/fourteen_dof.toml")),
-        )
-        .replace(
-            "\"../controllers/three_dof.toml\"",
-            &format!("{:?}", abs("../controllers/three_dof.toml")),
-        );
-    let path = dir.join(format!("{case}.toml"));
-    std::fs::write(&path, text).unwrap();
-    path
-}
-
-fn command(scenario: &Path, out: &Path, extra: &[&str]) -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_supervisor"));
-    c.arg("run").arg(scenario).arg("--out").arg(out).args(extra);
-    c
-}
-
-fn run(scenario: &Path, out: &Path, extra: &[&str]) -> Output {
-    command(scenario, out, extra).output().unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn same_files(a: &Path, b: &Path) {
-    for f in ["trace.csv", "summary.json"] {
-        let x = std::fs::read(a.join(f)).unwrap();
-        let y = std::fs::read(b.join(f)).unwrap();
-        assert!(
-            x == y,
-            "{f} differs between {} and {}",
-            a.display(),
-            b.display()
-        );
-    }
-}
+mod common;
+use common::*;
 
 #[test]
 fn three_processes_give_the_in_process_bytes_whatever_the_timing() {
@@ -136,16 +81,6 @@ fn child_pid(parent: u32, role: &str) -> Option<u32> {
     None
 }
 
-fn signal(pid: u32, sig: &str) {
-    let ok = Command::new("kill")
-        .arg(sig)
-        .arg(pid.to_string())
-        .status()
-        .unwrap()
-        .success();
-    assert!(ok, "kill {sig} {pid}");
-}
-
 /// Starts a long run and waits until both children are up and stepping.
 fn start_long(dir: &Path, name: &str, extra: &[&str]) -> (Child, PathBuf, u32, u32) {
     let s = scenario(dir, "14dof_20ms", 10.0);
@@ -171,15 +106,6 @@ fn start_long(dir: &Path, name: &str, extra: &[&str]) -> (Child, PathBuf, u32, u
         assert!(child.try_wait().unwrap().is_none(), "the run ended early");
         std::thread::sleep(Duration::from_millis(5));
     }
-}
-
-fn wait_exit(mut child: Child, limit: Duration) -> (Output, Duration) {
-    let start = Instant::now();
-    while child.try_wait().unwrap().is_none() {
-        assert!(start.elapsed() < limit, "the supervisor hangs");
-        std::thread::sleep(Duration::from_millis(2));
-    }
-    (child.wait_with_output().unwrap(), start.elapsed())
 }
 
 fn summary(out: &Path) -> serde_json::Value {

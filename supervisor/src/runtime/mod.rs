@@ -3,6 +3,7 @@
 //! handshake (docs/lockstep.md has the sequence diagram).
 
 pub mod channel;
+pub mod monitor;
 pub mod multi;
 pub mod processes;
 pub mod wire;

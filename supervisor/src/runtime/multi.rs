@@ -267,9 +267,6 @@ impl Stepper for MultiProcess {
     fn step(&mut self, r: &StepRequest) -> Result<(TruthState, Telemetry), StepFailed> {
         let fail =
             |e: RuntimeError| StepFailed::Runtime(crate::run::RunError::Runtime(Box::new(e)));
-        if INTERRUPTED.load(Ordering::Relaxed) {
-            return Err(fail(RuntimeError::Peer(RecvError::Interrupted)));
-        }
         let e = &r.secrets.effectiveness;
         let sample = StepSample {
             step: r.step,

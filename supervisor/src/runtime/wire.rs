@@ -16,6 +16,11 @@
 //!
 //! Each pub-sub service has an event service of the same name, through which a blocking
 //! receiver is woken.
+//!
+//! Apart from the lock-step, every run (in-process or not) publishes its recorded rows on
+//! `vdyn/monitor/<id>` ([`MonitorSample`]) for any monitor that attaches: a lossy service
+//! without events, so a monitor costs the loop one loan and one send per recorded row and can
+//! never slow it.
 
 use controller::{DriverRequest, Telemetry};
 use iceoryx2::prelude::ZeroCopySend;
@@ -151,17 +156,98 @@ impl Default for TruthSample {
 impl TruthSample {
     /// Sets the error message (truncated at a character boundary to fit).
     pub fn set_message(&mut self, text: &str) {
-        let mut end = text.len().min(MESSAGE_LEN);
-        while !text.is_char_boundary(end) {
-            end -= 1;
-        }
-        self.message[..end].copy_from_slice(&text.as_bytes()[..end]);
-        self.message_len = end as u32;
+        self.message_len = write_text(&mut self.message, text);
     }
 
     /// The error message.
     pub fn message(&self) -> String {
-        let n = (self.message_len as usize).min(MESSAGE_LEN);
-        String::from_utf8_lossy(&self.message[..n]).into_owned()
+        read_text(&self.message, self.message_len)
+    }
+}
+
+/// Writes `text` into `buf`, truncated at a character boundary to fit; returns the bytes used.
+pub fn write_text(buf: &mut [u8], text: &str) -> u32 {
+    let mut end = text.len().min(buf.len());
+    while !text.is_char_boundary(end) {
+        end -= 1;
+    }
+    buf[..end].copy_from_slice(&text.as_bytes()[..end]);
+    buf[end..].fill(0);
+    end as u32
+}
+
+/// The text of the first `len` bytes of `buf` (invalid UTF-8 replaced).
+pub fn read_text(buf: &[u8], len: u32) -> String {
+    let n = (len as usize).min(buf.len());
+    String::from_utf8_lossy(&buf[..n]).into_owned()
+}
+
+/// Prefix of the monitor services: `vdyn/monitor/<pid>-<counter>-<nanos>`, one per run. A
+/// monitor finds the running simulations by listing the services under it.
+pub const MONITOR_PREFIX: &str = "vdyn/monitor/";
+
+/// What a monitor sample says of the run.
+pub mod run_state {
+    /// The run goes on.
+    pub const RUNNING: u32 = 0;
+    /// The run ended with every step done and every output written.
+    pub const COMPLETED: u32 = 1;
+    /// The run stopped early (a failed step, a dead process, Ctrl-C, a write error).
+    pub const STOPPED: u32 = 2;
+}
+
+/// Longest scenario name in a monitor sample [bytes].
+pub const NAME_LEN: usize = 64;
+/// Longest output directory in a monitor sample [bytes].
+pub const PATH_LEN: usize = 512;
+
+/// Supervisor → monitors: one recorded trace row, published as it is written to `trace.csv`,
+/// on a lossy service (safe overflow): a slow, stopped or killed monitor never holds the run.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, ZeroCopySend)]
+#[type_name("vdyn::wire::Monitor@1")]
+pub struct MonitorSample {
+    /// [`run_state::RUNNING`], [`run_state::COMPLETED`] or [`run_state::STOPPED`].
+    pub state: u32,
+    /// Bytes of `scenario` in use.
+    pub scenario_len: u32,
+    /// Steps of the run.
+    pub steps: u64,
+    /// Process id of the supervisor.
+    pub pid: u32,
+    /// Bytes of `controller` in use.
+    pub controller_len: u32,
+    /// Bytes of `out_dir` in use.
+    pub out_dir_len: u32,
+    /// Zero.
+    pub reserved: u32,
+    /// The truth of the row.
+    pub truth: TruthState,
+    /// The closed-loop columns of the row (`record::LOOP_COLUMNS`).
+    pub row: [f64; crate::record::LOOP_COLUMNS.len()],
+    /// The scenario's name, UTF-8.
+    pub scenario: [u8; NAME_LEN],
+    /// The controller's name, UTF-8.
+    pub controller: [u8; NAME_LEN],
+    /// The run's output directory (absolute), UTF-8.
+    pub out_dir: [u8; PATH_LEN],
+}
+
+impl Default for MonitorSample {
+    fn default() -> Self {
+        Self {
+            state: run_state::RUNNING,
+            scenario_len: 0,
+            steps: 0,
+            pid: 0,
+            controller_len: 0,
+            out_dir_len: 0,
+            reserved: 0,
+            truth: TruthState::default(),
+            row: [0.0; crate::record::LOOP_COLUMNS.len()],
+            scenario: [0; NAME_LEN],
+            controller: [0; NAME_LEN],
+            out_dir: [0; PATH_LEN],
+        }
     }
 }
