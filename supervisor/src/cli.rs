@@ -51,6 +51,9 @@ pub enum Command {
     /// Turn a binary trace (trace.bin) back into trace.csv and summary.json, or check it against
     /// a rerun of its scenario.
     Replay(ReplayArgs),
+    /// Draw the thesis' figures (SVG) of one or more runs, overlaid: yaw rate against its
+    /// reference, path, side slip, actuators, roll and pitch, ‖θ‖.
+    Plot(PlotArgs),
     /// Attach to a running simulation and show it live (read-only; detach with Ctrl-C), or list
     /// the running simulations.
     Monitor(MonitorArgs),
@@ -73,6 +76,23 @@ pub struct ReplayArgs {
     /// Rerun the scenario in-process and compare every step, bit for bit.
     #[arg(long)]
     pub check: bool,
+}
+
+/// Arguments of `supervisor plot`.
+#[derive(Debug, Args)]
+pub struct PlotArgs {
+    /// Run output directories (each holding trace.csv); the first one's reference is drawn.
+    #[arg(required = true)]
+    pub runs: Vec<PathBuf>,
+    /// Directory for the figures (created if needed).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// The scenario file the runs ran: its obstacle is drawn on the path.
+    #[arg(long)]
+    pub scenario: Option<PathBuf>,
+    /// Figure title [default: the scenario name in the first run's summary.json].
+    #[arg(long)]
+    pub title: Option<String>,
 }
 
 /// Arguments of `supervisor monitor`.
@@ -206,6 +226,9 @@ pub enum CliError {
     /// A comparison failed.
     #[error(transparent)]
     Compare(#[from] Box<crate::compare::CompareError>),
+    /// A figure could not be drawn.
+    #[error("plot: {0}")]
+    Plot(#[from] crate::plot::PlotError),
     /// The monitor could not attach, or its run went away.
     #[error("monitor: {0}")]
     Monitor(#[from] crate::runtime::monitor::MonitorError),
@@ -238,6 +261,7 @@ pub fn execute(cli: Cli, stdout: &mut dyn Write) -> Result<(), CliError> {
             Ok(())
         }
         Command::Monitor(args) => monitor(args, stdout),
+        Command::Plot(args) => plot(args, stdout),
         Command::PlantProcess(args) => child(args, "plant"),
         Command::ControllerProcess(args) => child(args, "controller"),
         Command::Compare(args) => {
@@ -347,6 +371,45 @@ fn run_scenario(args: RunArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
         s.yaw_rate_rms_error,
         s.max_lateral_deviation_m,
     );
+    Ok(())
+}
+
+/// What a run directory's `summary.json` says of it: (scenario, controller), if readable.
+fn run_names(dir: &Path) -> Option<(String, String)> {
+    let text = std::fs::read_to_string(dir.join(crate::record::SUMMARY_FILE)).ok()?;
+    let v: serde_json::Value = serde_json::from_str(&text).ok()?;
+    Some((
+        v.get("scenario")?.as_str()?.to_string(),
+        v.get("controller")?.as_str()?.to_string(),
+    ))
+}
+
+/// `supervisor plot`: the figures of runs, each labelled with its controller.
+fn plot(args: PlotArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
+    let obstacle = match &args.scenario {
+        Some(path) => Scenario::from_file(path)?.closed_loop.obstacle,
+        None => None,
+    };
+    let names: Vec<Option<(String, String)>> = args.runs.iter().map(|d| run_names(d)).collect();
+    let runs: Vec<crate::plot::Run> = args
+        .runs
+        .iter()
+        .zip(&names)
+        .map(|(dir, n)| crate::plot::Run {
+            label: n
+                .as_ref()
+                .map_or_else(|| dir.display().to_string(), |n| n.1.clone()),
+            dir: dir.clone(),
+        })
+        .collect();
+    let title = args
+        .title
+        .or_else(|| names.first().cloned().flatten().map(|n| n.0))
+        .unwrap_or_default();
+    let written = crate::plot::plot_runs(&runs, &args.out, &title, obstacle.map(|o| o.bounds()))?;
+    for f in written {
+        let _ = writeln!(stdout, "{}", f.display());
+    }
     Ok(())
 }
 

@@ -86,6 +86,13 @@ pub struct Obstacle {
     pub y_max: f64,
 }
 
+impl Obstacle {
+    /// [x_min, x_max, y_min, y_max] [m].
+    pub fn bounds(&self) -> [f64; 4] {
+        [self.x_min, self.x_max, self.y_min, self.y_max]
+    }
+}
+
 /// An event as written in the scenario file.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -5,7 +5,8 @@
 //! ratio, and the driver alone) it runs the scenario in-process, keeps its outputs under
 //! `<out>/<scenario>/<controller>/`, and prints a Markdown table of the measures of
 //! `summary.json` and the wall time per step. Runs are deterministic, so the table is too, but
-//! for the time column.
+//! for the time column. The thesis' figures of each scenario, the adaptive allocation against
+//! the baseline and the driver alone, go to `<out>/<scenario>/figures/` ([`crate::plot`]).
 
 use crate::run::{self, RunError};
 use crate::scenario::{Scenario, ScenarioError};
@@ -27,10 +28,20 @@ pub enum CompareError {
         /// What went wrong.
         source: Box<RunError>,
     },
+    /// A figure could not be drawn.
+    #[error(transparent)]
+    Plot(#[from] crate::plot::PlotError),
     /// The table could not be written.
     #[error("cannot write the table: {0}")]
     Write(#[from] std::io::Error),
 }
+
+/// The controllers whose runs the figures overlay, as the thesis' figures do.
+pub const FIGURE_CONTROLLERS: [ControllerKind; 3] = [
+    ControllerKind::Adaptive,
+    ControllerKind::Baseline,
+    ControllerKind::None,
+];
 
 /// One row of the table.
 #[derive(Debug, Clone, PartialEq)]
@@ -112,6 +123,19 @@ pub fn compare(
             )?;
             rows.push(row);
         }
+        let figures: Vec<crate::plot::Run> = FIGURE_CONTROLLERS
+            .iter()
+            .map(|k| crate::plot::Run {
+                label: k.name().to_string(),
+                dir: out.join(&base.name).join(k.name()),
+            })
+            .collect();
+        crate::plot::plot_runs(
+            &figures,
+            &out.join(&base.name).join("figures"),
+            &base.name,
+            base.closed_loop.obstacle.map(|o| o.bounds()),
+        )?;
     }
     Ok(rows)
 }

@@ -517,3 +517,55 @@ fn the_controller_option_overrides_the_scenario_and_is_checked() {
     let err = assert_clean_failure(&o);
     assert!(err.contains("--controller") && err.contains("pid"), "{err}");
 }
+
+#[test]
+fn plot_draws_the_figures_of_runs_and_refuses_a_missing_trace() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = short_scenario(dir.path(), 1.0);
+    let out = dir.path().join("run");
+    let o = run_to(&scenario, &out);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let figures = dir.path().join("figures");
+    let o = supervisor(&[
+        "plot",
+        out.to_str().unwrap(),
+        "--out",
+        figures.to_str().unwrap(),
+        "--scenario",
+        scenario.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // An open-loop 14-DOF lane change rolls and pitches but has no θ and no active suspension.
+    let listed: Vec<String> = stdout(&o).lines().map(str::to_string).collect();
+    let names: Vec<&str> = listed
+        .iter()
+        .map(|l| l.rsplit('/').next().unwrap())
+        .collect();
+    assert_eq!(
+        names,
+        [
+            "yaw_rate.svg",
+            "path.svg",
+            "side_slip.svg",
+            "steering.svg",
+            "torque.svg",
+            "roll_pitch.svg"
+        ]
+    );
+    let svg = std::fs::read_to_string(figures.join("yaw_rate.svg")).unwrap();
+    // The title is the scenario's name from summary.json, the legend the controller's.
+    assert!(svg.contains("lane_change_14dof_15ms"), "title");
+    assert!(svg.contains(">\nnone\n</text>"), "legend");
+
+    let o = supervisor(&[
+        "plot",
+        dir.path().join("nowhere").to_str().unwrap(),
+        "--out",
+        figures.to_str().unwrap(),
+    ]);
+    let err = assert_clean_failure(&o);
+    assert!(
+        err.contains("nowhere") && err.contains("trace.csv"),
+        "{err}"
+    );
+}
