@@ -287,6 +287,9 @@ pub struct Timing {
     pub real_time_factor: f64,
     /// Rows written to the trace.
     pub trace_rows: u64,
+    /// Wall-clock time of each step as the run loop saw it: the round trip to the plant (and
+    /// the controller, on its control steps), without recording.
+    pub step_latency: crate::latency::Latency,
 }
 
 /// Writes `value` as pretty JSON, with a final newline.

@@ -338,6 +338,7 @@ pub fn run_observed(
     let mut binary = BinaryWriter::create(&out_dir.join(BINARY_FILE), &header)
         .map_err(|e| RunError::Binary(Box::new(e)))?;
 
+    let mut latency = crate::latency::LatencyHistogram::new();
     let mut started = Instant::now();
     let mut extremes = Extremes::default();
     let mut truth = stepper.initial();
@@ -412,7 +413,10 @@ pub fn run_observed(
                     ),
                 ))))
             } else {
-                stepper.step(&request)
+                let began = Instant::now();
+                let outcome = stepper.step(&request);
+                latency.record(began.elapsed());
+                outcome
             };
             let telemetry = match outcome {
                 Ok((after, telemetry)) => {
@@ -522,6 +526,7 @@ pub fn run_observed(
         simulated_time_s: simulated,
         real_time_factor: if wall > 0.0 { simulated / wall } else { 0.0 },
         trace_rows: rows,
+        step_latency: latency.summary(),
     };
     // The end marker; a failure to write it leaves a file that still reads up to its last step.
     let ended = binary
