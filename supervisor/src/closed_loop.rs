@@ -119,6 +119,68 @@ pub struct LoopSpec {
     pub events: Vec<Event>,
     /// The obstacle, if any.
     pub obstacle: Option<Obstacle>,
+    /// Simulated sensor and actuator delays (none by default).
+    pub delay: Delay,
+}
+
+/// Simulated dead times inside the lock-step ([`crate::delay`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Delay {
+    /// Sensor delay \[s\].
+    pub sensor: f64,
+    /// Actuator delay \[s\].
+    pub actuator: f64,
+    /// Sensor delay in plant steps, n_s.
+    pub sensor_steps: u64,
+    /// Actuator delay in plant steps, n_a.
+    pub actuator_steps: u64,
+}
+
+/// The `[delay]` table as written in the scenario file.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct DelayTable {
+    #[serde(default)]
+    pub(crate) sensor: f64,
+    #[serde(default)]
+    pub(crate) actuator: f64,
+}
+
+/// Longest delay a scenario may ask for \[s\].
+pub const MAX_DELAY: f64 = 1.0;
+
+/// Checks the `[delay]` table against the plant step.
+pub(crate) fn delay(table: Option<&DelayTable>, step: f64) -> Result<Delay, FieldError> {
+    let Some(t) = table else {
+        return Ok(Delay::default());
+    };
+    let steps = |field: &str, v: f64| -> Result<u64, FieldError> {
+        let field = format!("delay.{field}");
+        if !(v.is_finite() && (0.0..=MAX_DELAY).contains(&v)) {
+            return Err((
+                field,
+                format!("must be a delay in seconds from 0 to {MAX_DELAY}, got {v}"),
+            ));
+        }
+        if !(step.is_finite() && step > 0.0) {
+            // The step itself is refused with its own field.
+            return Ok(0);
+        }
+        let n = v / step;
+        if (n - n.round()).abs() > 1e-9 * n.max(1.0) {
+            return Err((
+                field,
+                format!("{v} s is not a whole number of plant steps of {step} s"),
+            ));
+        }
+        Ok(n.round() as u64)
+    };
+    Ok(Delay {
+        sensor: t.sensor,
+        actuator: t.actuator,
+        sensor_steps: steps("sensor", t.sensor)?,
+        actuator_steps: steps("actuator", t.actuator)?,
+    })
 }
 
 /// The controller chapter of a plant model.

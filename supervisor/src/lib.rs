@@ -29,6 +29,7 @@ pub mod binary;
 pub mod cli;
 pub mod closed_loop;
 pub mod compare;
+pub mod delay;
 pub mod latency;
 pub mod plot;
 pub mod profile;

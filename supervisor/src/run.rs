@@ -200,7 +200,8 @@ pub trait Stepper {
 pub struct InProcess {
     plant: Plant,
     control: Box<dyn Controller + Send>,
-    input: PlantInput,
+    command: PlantInput,
+    link: crate::delay::Link,
 }
 
 impl InProcess {
@@ -213,7 +214,8 @@ impl InProcess {
         Ok(Self {
             plant,
             control,
-            input: PlantInput::default(),
+            command: PlantInput::default(),
+            link: crate::delay::Link::new(&scenario.closed_loop.delay),
         })
     }
 }
@@ -226,11 +228,16 @@ impl Stepper for InProcess {
     fn step(&mut self, r: &StepRequest) -> Result<(TruthState, Telemetry), StepFailed> {
         self.plant.set_effectiveness(r.secrets.effectiveness);
         self.plant.set_grip(r.secrets.grip);
-        if r.control {
-            self.input = self.control.control(&self.plant.measurement(), &r.driver);
+        let plant = &self.plant;
+        if let Some((m, driver)) = self
+            .link
+            .sense(r.control, || (plant.measurement(), r.driver))
+        {
+            self.command = self.control.control(&m, &driver);
         }
+        let input = self.link.actuate(self.command);
         self.plant
-            .step(&self.input)
+            .step(&input)
             .map_err(|e| StepFailed::Plant(e.to_string()))?;
         Ok((self.plant.truth(), self.control.telemetry()))
     }
@@ -516,6 +523,7 @@ pub fn run_observed(
         obstacle_cleared: tracker.obstacle_cleared(),
         final_theta_norm: row[30],
         events_applied: next_event,
+        delay: spec.delay,
     };
     let summary = Summary::new(&facts, &extremes, &truth, done, rows, message, &closed);
     let simulated = truth.time;

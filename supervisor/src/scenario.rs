@@ -37,7 +37,7 @@
 //! );
 //! ```
 
-use crate::closed_loop::{self, EventTable, LoopSpec, Obstacle};
+use crate::closed_loop::{self, DelayTable, EventTable, LoopSpec, Obstacle};
 use crate::profile::{Pedal, PedalSegment, Profiles, Steering};
 use controller::ControllerKind;
 use plant::{ModelKind, ParamsError, PlantConfig, TireModel, VehicleParams};
@@ -125,6 +125,7 @@ struct ScenarioFile {
     #[serde(default)]
     event: Vec<EventTable>,
     obstacle: Option<Obstacle>,
+    delay: Option<DelayTable>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -292,6 +293,7 @@ impl Scenario {
         let vehicle_file = base.join(&raw.vehicle);
         let events = closed_loop::events(&raw.event, raw.duration.abs()).map_err(invalid)?;
         let obstacle = closed_loop::obstacle(raw.obstacle).map_err(invalid)?;
+        let delay = closed_loop::delay(raw.delay.as_ref(), raw.step).map_err(invalid)?;
         let (controller, controller_file, loaded) = closed_loop::controller(
             &name,
             base,
@@ -335,6 +337,7 @@ impl Scenario {
                 loaded,
                 events,
                 obstacle,
+                delay,
             },
         };
         scenario.check_against_vehicle().map_err(invalid)?;
@@ -356,6 +359,21 @@ impl Scenario {
             });
         }
         self.closed_loop.controller = kind;
+        Ok(self)
+    }
+
+    /// Replaces the scenario's `[delay]` (sensor and actuator delays in seconds), checked as the
+    /// file's would be.
+    pub fn with_delay(mut self, sensor: f64, actuator: f64) -> Result<Self, ScenarioError> {
+        let table = DelayTable { sensor, actuator };
+        self.closed_loop.delay =
+            closed_loop::delay(Some(&table), self.step).map_err(|(field, reason)| {
+                ScenarioError::Invalid {
+                    file: self.file.display().to_string(),
+                    field,
+                    reason,
+                }
+            })?;
         Ok(self)
     }
 

@@ -231,6 +231,10 @@ pub struct Summary {
     pub final_theta_norm: f64,
     /// Events that acted.
     pub events_applied: usize,
+    /// Simulated sensor delay \[s\] (0 without).
+    pub sensor_delay_s: f64,
+    /// Simulated actuator delay \[s\] (0 without).
+    pub actuator_delay_s: f64,
 }
 
 /// The closed-loop part of a summary.
@@ -256,6 +260,8 @@ pub struct LoopFacts {
     pub final_theta_norm: f64,
     /// Events applied.
     pub events_applied: usize,
+    /// The simulated delays.
+    pub delay: crate::closed_loop::Delay,
 }
 
 /// What a summary is made of besides the extremes.
@@ -342,6 +348,8 @@ impl Summary {
             obstacle_cleared: closed.obstacle_cleared,
             final_theta_norm: closed.final_theta_norm,
             events_applied: closed.events_applied,
+            sensor_delay_s: closed.delay.sensor,
+            actuator_delay_s: closed.delay.actuator,
         }
     }
 }

@@ -324,3 +324,28 @@ fn a_paused_run_resumes_and_computes_the_same_bytes() {
         "the run took {total:?}: the pause did not hold"
     );
 }
+
+#[test]
+fn delays_inside_the_handshake_give_the_same_bytes_in_three_processes() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = scenario(dir.path(), "14dof_20ms_combined_fault", 4.0);
+    let mut text = std::fs::read_to_string(&s).unwrap();
+    text.push_str("\n[delay]\nsensor = 0.004\nactuator = 0.002\n");
+    std::fs::write(&s, text).unwrap();
+    let reference = dir.path().join("in_process");
+    let o = run(&s, &reference, &["--in-process"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = dir.path().join("multi");
+    let o = run(&s, &out, &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    same_files(&reference, &out);
+    // And the delay acted: the undelayed run computes other numbers.
+    let plain = dir.path().join("plain");
+    let s2 = scenario(dir.path(), "14dof_20ms_combined_fault", 4.0);
+    let o = run(&s2, &plain, &["--in-process"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        std::fs::read(plain.join("trace.csv")).unwrap()
+            != std::fs::read(out.join("trace.csv")).unwrap()
+    );
+}

@@ -170,3 +170,43 @@ fn the_allocated_actuators_stay_within_their_limits() {
         }
     }
 }
+
+/// The summary of `name` with `kind` and the given sensor and actuator delays [s].
+fn run_delayed(name: &str, kind: ControllerKind, sensor: f64, actuator: f64) -> Summary {
+    let s = scenario(name)
+        .with_controller(kind)
+        .unwrap()
+        .with_delay(sensor, actuator)
+        .unwrap();
+    let out = tempfile::tempdir().unwrap();
+    let report = run::run(&s, out.path()).unwrap_or_else(|e| panic!("{name}: {e}"));
+    assert!(report.summary.completed, "{name}");
+    report.summary
+}
+
+#[test]
+fn dead_time_in_the_loop_costs_the_adaptive_allocation_tracking_but_not_stability() {
+    let name = "14dof_20ms_combined_fault";
+    let none = run_delayed(name, ControllerKind::Adaptive, 0.0, 0.0);
+    let sensor = run_delayed(name, ControllerKind::Adaptive, 0.02, 0.0);
+    let actuator = run_delayed(name, ControllerKind::Adaptive, 0.0, 0.02);
+    println!(
+        "yaw RMS error: no delay {:.4}, 20 ms sensor {:.4}, 20 ms actuator {:.4} rad/s",
+        none.yaw_rate_rms_error, sensor.yaw_rate_rms_error, actuator.yaw_rate_rms_error
+    );
+    assert_eq!(sensor.sensor_delay_s, 0.02);
+    assert_eq!(actuator.actuator_delay_s, 0.02);
+    for (what, s) in [("sensor", &sensor), ("actuator", &actuator)] {
+        assert!(!s.spun, "a 20 ms {what} delay spun the car");
+        // A dead time d alone shifts the yaw response by d: against the 4° sine (period 3 s,
+        // |r| up to ~0.5 rad/s) that is an error of ω d |r| ≈ 2.1 · 0.02 · 0.5 ≈ 0.02 rad/s
+        // over the 3 s manoeuvre, ≥ 0.005 rad/s RMS over the 10 s run; the loop's own reaction
+        // to the stale measurement only adds to it. A delay that was not applied adds nothing.
+        assert!(
+            s.yaw_rate_rms_error > none.yaw_rate_rms_error + 0.005,
+            "{what}: {} vs {} without delay",
+            s.yaw_rate_rms_error,
+            none.yaw_rate_rms_error
+        );
+    }
+}

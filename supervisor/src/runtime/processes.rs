@@ -119,7 +119,8 @@ pub fn plant_main(o: &ChildOptions) -> Result<(), String> {
     };
     truth.send(initial).map_err(e)?;
 
-    let mut input = PlantInput::default();
+    let mut command = PlantInput::default();
+    let mut link = crate::delay::Link::new(&scenario.closed_loop.delay);
     let mut telemetry = Telemetry::default();
     let mut failed = false;
     loop {
@@ -155,13 +156,14 @@ pub fn plant_main(o: &ChildOptions) -> Result<(), String> {
             suspension: s.effectiveness[2],
         });
         plant.set_grip(s.grip);
-        if s.control == 1 {
+        let sensed = link.sense(s.control == 1, || (plant.measurement(), s.driver));
+        if let Some((measurement_now, driver)) = sensed {
             let m = MeasurementSample {
                 step: s.step,
                 kind: kind::STEP,
                 reserved: 0,
-                measurement: plant.measurement(),
-                driver: s.driver,
+                measurement: measurement_now,
+                driver,
             };
             measurement.send(m).map_err(e)?;
             let watch = [("controller", controller), ("supervisor", supervisor)];
@@ -174,9 +176,10 @@ pub fn plant_main(o: &ChildOptions) -> Result<(), String> {
                     c.step, s.step
                 ));
             }
-            input = c.input;
+            command = c.input;
             telemetry = c.telemetry;
         }
+        let input = link.actuate(command);
         let mut out = TruthSample {
             step: s.step,
             telemetry,
