@@ -38,5 +38,6 @@ pub mod replay;
 pub mod run;
 pub mod runtime;
 pub mod scenario;
+pub mod sensitivity;
 pub mod summary;
 pub mod tire_curve;

@@ -210,3 +210,47 @@ fn dead_time_in_the_loop_costs_the_adaptive_allocation_tracking_but_not_stabilit
         );
     }
 }
+
+#[test]
+fn appendix_b_the_adaptive_allocation_stays_stable_with_a_wrong_mass_or_noisy_parameters() {
+    use supervisor::sensitivity::{Studies, sensitivity};
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios");
+    let cases = [
+        root.join("3dof_20ms_right_grip_loss.toml"),
+        root.join("14dof_20ms_right_grip_loss.toml"),
+    ];
+    let out = tempfile::tempdir().unwrap();
+    let studies = Studies {
+        controllers: vec![ControllerKind::Adaptive],
+        ..Studies::default()
+    };
+    let mut table = Vec::new();
+    let rows = sensitivity(&cases, out.path(), &studies, &mut table).unwrap();
+    println!("{}", String::from_utf8(table).unwrap());
+    // Nominal, two masses, five noise samples, for each case.
+    assert_eq!(rows.len(), 2 * (1 + 2 + 5));
+    for r in &rows {
+        // The thesis' claim "still stable": no spin, with the threshold of the other tests.
+        assert!(!r.spun, "{} {}: spun", r.scenario, r.study);
+    }
+    // Every study changed the run (the perturbation reached the plant or the controller).
+    for case in ["3dof_20ms_right_grip_loss", "14dof_20ms_right_grip_loss"] {
+        let of = |study: &str| {
+            rows.iter()
+                .find(|r| r.scenario == case && r.study == study)
+                .unwrap()
+                .yaw_rate_rms_error
+        };
+        let nominal = of("nominal");
+        for r in rows
+            .iter()
+            .filter(|r| r.scenario == case && r.study != "nominal")
+        {
+            assert!(
+                r.yaw_rate_rms_error != nominal,
+                "{case} {}: no effect",
+                r.study
+            );
+        }
+    }
+}

@@ -1,0 +1,293 @@
+//! Sensitivity studies (the thesis' Appendix B): does the closed loop stay stable when the
+//! controller's model of the car is wrong?
+//!
+//! The thesis shows two studies as figures without numbers, in the grip-loss cases: "parameter
+//! estimation noise" and "a different vehicle mass". Our reading, since the figures give no
+//! values:
+//!
+//! - **Mass off**: the plant's true sprung mass is the controller's times a factor (0.8 and 1.2
+//!   by default: an empty car and a loaded one), inertias unchanged; the controller keeps its
+//!   nominal model and is never told.
+//! - **Estimation noise**: the controller's own model parameters (m, I_x, I_y, I_z, a, h, C_αf,
+//!   C_αr) are each off by a factor 1 + σ u, u uniform in [−1, 1], drawn per sample from a
+//!   seeded generator (xorshift64*), so a study is the same bits on every machine; the plant
+//!   keeps the truth.
+//!
+//! Each run is a normal in-process run whose outputs are kept under
+//! `<out>/<scenario>/<controller>/<study>/`; the table reports the measures of `summary.json`.
+
+use crate::run::{self, RunError};
+use crate::scenario::{Scenario, ScenarioError};
+use controller::ControllerKind;
+use plant::VehicleParams;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// What to vary.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Studies {
+    /// Plant mass over the controller's assumed mass.
+    pub mass_factors: Vec<f64>,
+    /// σ of the controller's parameter errors (0.1 is up to ±10 %).
+    pub noise: f64,
+    /// Noise samples.
+    pub samples: usize,
+    /// Seed of the noise.
+    pub seed: u64,
+    /// Controllers to study.
+    pub controllers: Vec<ControllerKind>,
+}
+
+impl Default for Studies {
+    fn default() -> Self {
+        Self {
+            mass_factors: vec![0.8, 1.2],
+            noise: 0.1,
+            samples: 5,
+            seed: 1,
+            controllers: vec![ControllerKind::Adaptive, ControllerKind::Baseline],
+        }
+    }
+}
+
+/// Why a study failed.
+#[derive(Debug, thiserror::Error)]
+pub enum SensitivityError {
+    /// A scenario is not usable.
+    #[error(transparent)]
+    Scenario(#[from] Box<ScenarioError>),
+    /// A study's settings are not usable.
+    #[error("{0}")]
+    Settings(String),
+    /// A perturbed model is impossible (a noise so large that a ≥ L, say).
+    #[error("{scenario} {study}: the perturbed vehicle is impossible: field {field}: {reason}")]
+    Impossible {
+        /// The scenario.
+        scenario: String,
+        /// The study.
+        study: String,
+        /// The field.
+        field: String,
+        /// Why.
+        reason: String,
+    },
+    /// A run failed.
+    #[error("{scenario} {controller} {study}: {source}")]
+    Run {
+        /// The scenario.
+        scenario: String,
+        /// The controller.
+        controller: &'static str,
+        /// The study.
+        study: String,
+        /// What went wrong.
+        source: Box<RunError>,
+    },
+    /// The table could not be written.
+    #[error("cannot write the table: {0}")]
+    Write(#[from] std::io::Error),
+}
+
+/// One run of a study.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    /// The scenario.
+    pub scenario: String,
+    /// The controller.
+    pub controller: &'static str,
+    /// `nominal`, `mass_x1.2`, `noise_10pct_3`...
+    pub study: String,
+    /// Spun.
+    pub spun: bool,
+    /// max |β| [deg].
+    pub max_side_slip_deg: f64,
+    /// Yaw-rate RMS error [rad/s].
+    pub yaw_rate_rms_error: f64,
+    /// Max lateral deviation [m].
+    pub max_lateral_deviation_m: f64,
+    /// Final speed [m/s].
+    pub final_speed: f64,
+}
+
+/// A tiny deterministic generator (xorshift64*), uniform in [−1, 1].
+struct Noise(u64);
+
+impl Noise {
+    fn new(seed: u64) -> Self {
+        // Never zero (xorshift's fixed point); spread small seeds.
+        Self(seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1)
+    }
+
+    fn uniform(&mut self) -> f64 {
+        let mut x = self.0;
+        x ^= x >> 12;
+        x ^= x << 25;
+        x ^= x >> 27;
+        self.0 = x;
+        let bits = x.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11;
+        2.0 * (bits as f64 / (1u64 << 53) as f64) - 1.0
+    }
+}
+
+/// The controller's model with every estimated parameter off by a factor 1 + σ u.
+pub fn perturbed(
+    model: &VehicleParams,
+    sigma: f64,
+    noise: &mut impl FnMut() -> f64,
+) -> VehicleParams {
+    let mut m = model.clone();
+    let mut off = |v: &mut f64| *v *= 1.0 + sigma * noise();
+    off(&mut m.mass.sprung);
+    off(&mut m.inertia.roll);
+    off(&mut m.inertia.pitch);
+    off(&mut m.inertia.yaw);
+    off(&mut m.geometry.cg_to_front_axle);
+    off(&mut m.geometry.cg_height);
+    off(&mut m.tire.linear.front_cornering);
+    off(&mut m.tire.linear.rear_cornering);
+    m
+}
+
+/// The studies of `s` for one controller: (study name, scenario to run).
+fn variants(s: &Scenario, studies: &Studies) -> Result<Vec<(String, Scenario)>, SensitivityError> {
+    let mut out = vec![("nominal".to_string(), s.clone())];
+    for &f in &studies.mass_factors {
+        let mut v = s.clone();
+        v.vehicle.mass.sprung *= f;
+        out.push((format!("mass_x{f}"), v));
+    }
+    let mut noise = Noise::new(studies.seed);
+    for k in 1..=studies.samples {
+        let mut v = s.clone();
+        if let Some(loaded) = &mut v.closed_loop.loaded {
+            loaded.model = perturbed(&loaded.model, studies.noise, &mut || noise.uniform());
+        }
+        let pct = (studies.noise * 100.0).round();
+        out.push((format!("noise_{pct}pct_{k}"), v));
+    }
+    for (study, v) in &out {
+        let check = v.vehicle.validate().and_then(|()| {
+            v.closed_loop
+                .loaded
+                .as_ref()
+                .map_or(Ok(()), |l| l.model.validate())
+        });
+        if let Err((field, reason)) = check {
+            return Err(SensitivityError::Impossible {
+                scenario: s.name.clone(),
+                study: study.clone(),
+                field,
+                reason,
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// Runs the studies over `scenarios`, writing outputs under `out`, and a Markdown table to `w`.
+pub fn sensitivity(
+    scenarios: &[PathBuf],
+    out: &Path,
+    studies: &Studies,
+    w: &mut dyn Write,
+) -> Result<Vec<Row>, SensitivityError> {
+    if studies
+        .mass_factors
+        .iter()
+        .any(|f| !(f.is_finite() && *f > 0.0))
+    {
+        return Err(SensitivityError::Settings(
+            "every mass factor must be a positive number".into(),
+        ));
+    }
+    if !(studies.noise.is_finite() && (0.0..0.9).contains(&studies.noise)) {
+        return Err(SensitivityError::Settings(format!(
+            "the noise must be from 0 to 0.9 (a fraction of each parameter), got {}",
+            studies.noise
+        )));
+    }
+    writeln!(
+        w,
+        "| scenario | controller | study | spun | max abs beta (deg) | yaw-rate RMS error (rad/s) | max lateral deviation (m) | final speed (m/s) |"
+    )?;
+    writeln!(w, "|---|---|---|---|---|---|---|---|")?;
+    let mut rows = Vec::new();
+    for path in scenarios {
+        let base = Scenario::from_file(path).map_err(Box::new)?;
+        for &kind in &studies.controllers {
+            let s = base.clone().with_controller(kind).map_err(Box::new)?;
+            for (study, v) in variants(&s, studies)? {
+                let dir = out.join(&s.name).join(kind.name()).join(&study);
+                let report = run::run(&v, &dir).map_err(|source| SensitivityError::Run {
+                    scenario: s.name.clone(),
+                    controller: kind.name(),
+                    study: study.clone(),
+                    source: Box::new(source),
+                })?;
+                let m = &report.summary;
+                let row = Row {
+                    scenario: s.name.clone(),
+                    controller: kind.name(),
+                    study,
+                    spun: m.spun,
+                    max_side_slip_deg: m.max_abs_side_slip_deg,
+                    yaw_rate_rms_error: m.yaw_rate_rms_error,
+                    max_lateral_deviation_m: m.max_lateral_deviation_m,
+                    final_speed: m.final_speed,
+                };
+                writeln!(
+                    w,
+                    "| {} | {} | {} | {} | {:.1} | {:.4} | {:.2} | {:.1} |",
+                    row.scenario,
+                    row.controller,
+                    row.study,
+                    if row.spun { "**yes**" } else { "no" },
+                    row.max_side_slip_deg,
+                    row.yaw_rate_rms_error,
+                    row.max_lateral_deviation_m,
+                    row.final_speed
+                )?;
+                rows.push(row);
+            }
+        }
+    }
+    Ok(rows)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_noise_is_uniform_in_the_unit_interval_and_repeats_with_its_seed() {
+        let mut a = Noise::new(7);
+        let xs: Vec<f64> = (0..10_000).map(|_| a.uniform()).collect();
+        assert!(xs.iter().all(|x| (-1.0..1.0).contains(x)));
+        // The mean of 10 000 uniform draws on [−1, 1] has σ = 0.577/100: 0.03 is five σ.
+        let mean = xs.iter().sum::<f64>() / xs.len() as f64;
+        assert!(mean.abs() < 0.03, "{mean}");
+        assert!(xs.iter().any(|x| *x > 0.99) && xs.iter().any(|x| *x < -0.99));
+        let mut b = Noise::new(7);
+        assert!(xs.iter().all(|x| *x == b.uniform()));
+    }
+
+    #[test]
+    fn a_perturbed_model_moves_only_the_estimated_parameters_within_sigma() {
+        let p = VehicleParams::thesis();
+        let mut n = Noise::new(3);
+        let q = perturbed(&p, 0.1, &mut || n.uniform());
+        let ratio = |a: f64, b: f64| b / a;
+        for (a, b) in [
+            (p.mass.sprung, q.mass.sprung),
+            (p.inertia.yaw, q.inertia.yaw),
+            (p.geometry.cg_to_front_axle, q.geometry.cg_to_front_axle),
+            (p.tire.linear.rear_cornering, q.tire.linear.rear_cornering),
+        ] {
+            let r = ratio(a, b);
+            assert!((0.9..=1.1).contains(&r) && r != 1.0, "{r}");
+        }
+        assert_eq!(p.geometry.wheelbase, q.geometry.wheelbase);
+        assert_eq!(p.mass.unsprung, q.mass.unsprung);
+        assert_eq!(p.tire.lateral, q.tire.lateral);
+    }
+}
