@@ -48,6 +48,9 @@ pub enum Command {
     Run(RunArgs),
     /// Run every controller (and comparator) over scenarios and print a Markdown outcome table.
     Compare(CompareArgs),
+    /// Sensitivity studies (Appendix B): plant mass off, noise on the controller's model, and
+    /// sensor or actuator dead time; a Markdown table of the outcomes.
+    Sensitivity(SensitivityArgs),
     /// Turn a binary trace (trace.bin) back into trace.csv and summary.json, or check it against
     /// a rerun of its scenario.
     Replay(ReplayArgs),
@@ -57,12 +60,63 @@ pub enum Command {
     /// Attach to a running simulation and show it live (read-only; detach with Ctrl-C), or list
     /// the running simulations.
     Monitor(MonitorArgs),
+    /// Measure round-trip latencies on this machine: iceoryx2 pub-sub with each wait strategy
+    /// and a UNIX socket between two processes, then the lock-step itself; print a Markdown table
+    /// (µs) and optionally write every number as JSON.
+    Bench(BenchArgs),
     /// The plant process of a multi-process run (started by `run`, not by hand).
     #[command(hide = true)]
     PlantProcess(ChildArgs),
     /// The controller process of a multi-process run (started by `run`, not by hand).
     #[command(hide = true)]
     ControllerProcess(ChildArgs),
+    /// The echo process of `bench` (started by `bench`, not by hand).
+    #[command(hide = true)]
+    BenchEcho(BenchEchoArgs),
+}
+
+/// Arguments of `supervisor bench`.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Recorded round trips per transport and wait strategy (after the warm-up).
+    #[arg(long, default_value_t = 100_000)]
+    pub round_trips: u64,
+    /// Round trips run and thrown away before recording, per transport and wait strategy.
+    #[arg(long, default_value_t = 1000)]
+    pub warmup: u64,
+    /// The scenario of the lock-step rows [default: scenarios/14dof_20ms_combined_fault.toml,
+    /// 20 000 steps].
+    #[arg(long)]
+    pub scenario: Option<PathBuf>,
+    /// Also run the lock-step with `--wait spin` (three spinners on two cores: about 100 s).
+    #[arg(long)]
+    pub with_spin: bool,
+    /// Measure the transports only, not the lock-step.
+    #[arg(long, conflicts_with_all = ["skip_transports", "scenario", "with_spin"])]
+    pub skip_lockstep: bool,
+    /// Measure the lock-step only, not the transports.
+    #[arg(long)]
+    pub skip_transports: bool,
+    /// Write every number to this JSON file.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Seconds to wait for an answer from a live process before calling it hung.
+    #[arg(long, default_value_t = 10.0)]
+    pub peer_timeout: f64,
+}
+
+/// Arguments of the echo process of `bench`.
+#[derive(Debug, Args)]
+pub struct BenchEchoArgs {
+    /// Answer over iceoryx2 under this service prefix.
+    #[arg(long, required_unless_present = "socket", conflicts_with = "socket")]
+    pub prefix: Option<String>,
+    /// Answer over the UNIX socket at this path.
+    #[arg(long)]
+    pub socket: Option<PathBuf>,
+    /// The wait strategy (iceoryx2).
+    #[arg(long, default_value = "block")]
+    pub wait: String,
 }
 
 /// Arguments of `supervisor replay`.
@@ -76,6 +130,36 @@ pub struct ReplayArgs {
     /// Rerun the scenario in-process and compare every step, bit for bit.
     #[arg(long)]
     pub check: bool,
+}
+
+/// Arguments of `supervisor sensitivity`.
+#[derive(Debug, Args)]
+pub struct SensitivityArgs {
+    /// Scenario files.
+    #[arg(required = true)]
+    pub scenarios: Vec<PathBuf>,
+    /// Output directory: each run goes to `<out>/<scenario>/<controller>/<study>/`.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Plant mass over the controller's assumed mass, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "0.8,1.2")]
+    pub mass_factors: Vec<f64>,
+    /// Largest relative error of each of the controller's model parameters (0.1: ±10 %).
+    #[arg(long, default_value_t = 0.1)]
+    pub noise: f64,
+    /// Noise samples.
+    #[arg(long, default_value_t = 5)]
+    pub samples: usize,
+    /// Seed of the noise.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Dead times [s] to simulate, each in the sensors and then in the actuators,
+    /// comma-separated (whole numbers of plant steps) [default: none].
+    #[arg(long, value_delimiter = ',')]
+    pub delays: Vec<f64>,
+    /// Controllers, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "adaptive,baseline")]
+    pub controllers: Vec<String>,
 }
 
 /// Arguments of `supervisor plot`.
@@ -226,12 +310,18 @@ pub enum CliError {
     /// A comparison failed.
     #[error(transparent)]
     Compare(#[from] Box<crate::compare::CompareError>),
+    /// A sensitivity study failed.
+    #[error("sensitivity: {0}")]
+    Sensitivity(#[from] Box<crate::sensitivity::SensitivityError>),
     /// A figure could not be drawn.
     #[error("plot: {0}")]
     Plot(#[from] crate::plot::PlotError),
     /// The monitor could not attach, or its run went away.
     #[error("monitor: {0}")]
     Monitor(#[from] crate::runtime::monitor::MonitorError),
+    /// A benchmark failed.
+    #[error("bench: {0}")]
+    Bench(#[from] Box<crate::bench::BenchError>),
 }
 
 /// Carries out a parsed command; what the command prints goes to `stdout`.
@@ -262,8 +352,28 @@ pub fn execute(cli: Cli, stdout: &mut dyn Write) -> Result<(), CliError> {
         }
         Command::Monitor(args) => monitor(args, stdout),
         Command::Plot(args) => plot(args, stdout),
+        Command::Sensitivity(args) => {
+            let controllers = args
+                .controllers
+                .iter()
+                .map(|name| controller_kind(name))
+                .collect::<Result<Vec<_>, _>>()?;
+            let studies = crate::sensitivity::Studies {
+                mass_factors: args.mass_factors,
+                noise: args.noise,
+                samples: args.samples,
+                seed: args.seed,
+                delays: args.delays,
+                controllers,
+            };
+            crate::sensitivity::sensitivity(&args.scenarios, &args.out, &studies, stdout)
+                .map_err(Box::new)?;
+            Ok(())
+        }
         Command::PlantProcess(args) => child(args, "plant"),
         Command::ControllerProcess(args) => child(args, "controller"),
+        Command::Bench(args) => bench(args, stdout),
+        Command::BenchEcho(args) => bench_echo(args),
         Command::Compare(args) => {
             crate::compare::compare(&args.scenarios, &args.out, stdout).map_err(Box::new)?;
             Ok(())
@@ -292,16 +402,20 @@ fn tire(args: TireArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
     }
 }
 
+/// A controller named on the command line.
+fn controller_kind(name: &str) -> Result<ControllerKind, CliError> {
+    ControllerKind::from_name(name).ok_or_else(|| {
+        CliError::Controller(format!(
+            "--controller must be adaptive, baseline, none, adaptive_frozen, wls or \
+             baseline_fixed, got \"{name}\""
+        ))
+    })
+}
+
 fn run_scenario(args: RunArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
     let mut scenario = Scenario::from_file(&args.scenario)?;
     if let Some(name) = &args.controller {
-        let kind = ControllerKind::from_name(name).ok_or_else(|| {
-            CliError::Controller(format!(
-                "--controller must be adaptive, baseline, none, adaptive_frozen, wls or \
-                 baseline_fixed, got \"{name}\""
-            ))
-        })?;
-        scenario = scenario.with_controller(kind)?;
+        scenario = scenario.with_controller(controller_kind(name)?)?;
     }
     if let Some(p) = args.pace
         && !(p.is_finite() && p > 0.0)
@@ -566,6 +680,72 @@ fn listen_to_stdin() {
             }
         }
     });
+}
+
+/// `supervisor bench`: measures, prints the table, writes the JSON.
+fn bench(args: BenchArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
+    use crate::bench::{self, BenchError, BenchOptions};
+    let invalid = |m: String| CliError::Bench(Box::new(BenchError::Invalid(m)));
+    if !(args.peer_timeout.is_finite() && args.peer_timeout > 0.0) {
+        return Err(invalid(format!(
+            "--peer-timeout must be a positive number of seconds, got {}",
+            args.peer_timeout
+        )));
+    }
+    let scenario = if args.skip_lockstep {
+        None
+    } else {
+        let path = args
+            .scenario
+            .clone()
+            .unwrap_or_else(bench::default_scenario);
+        Some(Scenario::from_file(&path)?)
+    };
+    let options = BenchOptions {
+        round_trips: args.round_trips,
+        warmup: args.warmup,
+        transports: !args.skip_transports,
+        scenario,
+        with_spin: args.with_spin,
+        timeout: Duration::from_secs_f64(args.peer_timeout),
+        program: std::env::current_exe().map_err(CliError::Stdout)?,
+    };
+    install_ctrl_c();
+    let report = bench::run(&options, &mut |what| eprintln!("bench: {what}")).map_err(Box::new)?;
+    if let Some(out) = &args.out {
+        crate::record::write_json(out, &report).map_err(|e| CliError::Bench(Box::new(e.into())))?;
+    }
+    let mut text = format!(
+        "{} cores; latencies in µs; transports: {} round trips after {} unrecorded, {} B out and \
+         {} B back",
+        report.cores,
+        report.round_trips,
+        report.warmup,
+        bench::PING_BYTES,
+        bench::PONG_BYTES
+    );
+    if let (Some(file), Some(steps)) = (&report.scenario, report.scenario_steps) {
+        text.push_str(&format!(
+            "; lock-step: {file}, {steps} steps (per s: steps)"
+        ));
+    }
+    let _ = writeln!(stdout, "{text}\n\n{}", bench::markdown(&report));
+    Ok(())
+}
+
+/// The echo process of `bench` (never returns).
+fn bench_echo(args: BenchEchoArgs) -> Result<(), CliError> {
+    // Ctrl-C reaches the whole process group: the echo leaves stopping to the benchmark.
+    let _ = ctrlc::set_handler(|| {});
+    let result = match (args.prefix, args.socket) {
+        (_, Some(path)) => Ok(crate::bench::EchoOptions::Socket(path)),
+        (Some(prefix), None) => WaitStrategy::parse(&args.wait)
+            .map(|wait| crate::bench::EchoOptions::Iceoryx2 { prefix, wait })
+            .ok_or_else(|| format!("unknown wait strategy {}", args.wait)),
+        (None, None) => Err("--prefix or --socket is required".to_string()),
+    }
+    .and_then(|o| crate::bench::echo_main(&o));
+    std::process::exit(processes::child_exit("bench-echo", result));
 }
 
 /// A child process: runs its role; exits with its own code (never returns).

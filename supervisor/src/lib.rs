@@ -25,6 +25,7 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod bench;
 pub mod binary;
 pub mod cli;
 pub mod closed_loop;

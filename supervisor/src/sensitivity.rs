@@ -13,6 +13,9 @@
 //!   seeded generator (xorshift64*), so a study is the same bits on every machine; the plant
 //!   keeps the truth.
 //!
+//! - **Dead time** (not in the thesis): sensor and actuator delays of the given lengths, one at
+//!   a time, simulated inside the loop: what latency costs the allocator.
+//!
 //! Each run is a normal in-process run whose outputs are kept under
 //! `<out>/<scenario>/<controller>/<study>/`; the table reports the measures of `summary.json`.
 
@@ -34,6 +37,9 @@ pub struct Studies {
     pub samples: usize,
     /// Seed of the noise.
     pub seed: u64,
+    /// Dead times [s] to simulate, each once in the sensors and once in the actuators
+    /// ([`crate::delay`]): how latency costs the allocator.
+    pub delays: Vec<f64>,
     /// Controllers to study.
     pub controllers: Vec<ControllerKind>,
 }
@@ -45,6 +51,7 @@ impl Default for Studies {
             noise: 0.1,
             samples: 5,
             seed: 1,
+            delays: Vec::new(),
             controllers: vec![ControllerKind::Adaptive, ControllerKind::Baseline],
         }
     }
@@ -95,7 +102,7 @@ pub struct Row {
     pub scenario: String,
     /// The controller.
     pub controller: &'static str,
-    /// `nominal`, `mass_x1.2`, `noise_10pct_3`...
+    /// `nominal`, `mass_x1.2`, `noise_10pct_3`, `sensor_20ms`...
     pub study: String,
     /// Spun.
     pub spun: bool,
@@ -164,6 +171,15 @@ fn variants(s: &Scenario, studies: &Studies) -> Result<Vec<(String, Scenario)>, 
         }
         let pct = (studies.noise * 100.0).round();
         out.push((format!("noise_{pct}pct_{k}"), v));
+    }
+    for &d in &studies.delays {
+        let ms = d * 1000.0;
+        let delayed = |sensor: f64, actuator: f64| s.clone().with_delay(sensor, actuator);
+        out.push((format!("sensor_{ms}ms"), delayed(d, 0.0).map_err(Box::new)?));
+        out.push((
+            format!("actuator_{ms}ms"),
+            delayed(0.0, d).map_err(Box::new)?,
+        ));
     }
     for (study, v) in &out {
         let check = v.vehicle.validate().and_then(|()| {

@@ -569,3 +569,67 @@ fn plot_draws_the_figures_of_runs_and_refuses_a_missing_trace() {
         "{err}"
     );
 }
+
+#[test]
+fn sensitivity_runs_each_study_and_refuses_bad_settings() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = repo().join("scenarios/3dof_16ms.toml");
+    let out = dir.path().join("sens");
+    let o = supervisor(&[
+        "sensitivity",
+        case.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--mass-factors",
+        "1.1",
+        "--samples",
+        "1",
+        "--delays",
+        "0.002",
+        "--controllers",
+        "adaptive",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let table = stdout(&o);
+    let studies: Vec<&str> = table
+        .lines()
+        .skip(2)
+        .map(|l| l.split(" | ").nth(2).unwrap())
+        .collect();
+    assert_eq!(
+        studies,
+        [
+            "nominal",
+            "mass_x1.1",
+            "noise_10pct_1",
+            "sensor_2ms",
+            "actuator_2ms"
+        ]
+    );
+    assert!(
+        out.join("3dof_16ms/adaptive/sensor_2ms/summary.json")
+            .exists()
+    );
+
+    for (args, says) in [
+        (vec!["--noise", "1.5"], "noise must be from 0 to 0.9"),
+        (
+            vec!["--mass-factors", "0"],
+            "mass factor must be a positive",
+        ),
+        (vec!["--delays", "0.0003"], "delay.sensor"),
+        (vec!["--controllers", "pid"], "got \"pid\""),
+    ] {
+        let mut all = vec![
+            "sensitivity",
+            case.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--samples",
+            "0",
+        ];
+        all.extend(args);
+        let err = assert_clean_failure(&supervisor(&all));
+        assert!(err.contains(says), "{err}");
+    }
+}
