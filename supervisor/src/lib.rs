@@ -1,15 +1,22 @@
-//! The supervisor: the user's entry point to the thesis' vehicle models.
+//! The supervisor: the user's entry point to the thesis' vehicle models and controllers.
 //!
-//! It reads a scenario file, builds a [`plant::Plant`], drives it with the driver's steering and
-//! pedal profiles, and records what happened; it also prints tire curves. Controllers and the
-//! multi-process runtime come later: the run loop is open-loop today, and the scenario format
-//! leaves room for a `controller` key.
+//! It reads a scenario file, builds the plant and the controller, runs them in lock-step (in
+//! this process, or as three processes over iceoryx2), and records what happened; it also
+//! compares controllers, runs sensitivity studies, draws figures, monitors running
+//! simulations, benchmarks the transport and prints tire curves.
 //!
 //! - [`scenario`]: the scenario file, parsed and validated (errors name the file and the field).
 //! - [`profile`]: the driver's steering and pedal profiles as functions of time.
-//! - [`run`]: the open-loop run loop.
-//! - [`record`]: `trace.csv`, `summary.json` and `timing.json` writers.
+//! - [`closed_loop`]: events (faults, grip), the obstacle, the reference path and its metrics.
+//! - [`delay`]: simulated sensor and actuator dead time inside the lock-step.
+//! - [`run`]: the run loop, whatever runs the steps ([`run::Stepper`]).
+//! - [`runtime`]: the multi-process lock-step over iceoryx2, and the monitor's side channel.
+//! - [`record`], [`binary`], [`replay`]: `trace.csv`, `summary.json`, `timing.json`,
+//!   `trace.bin`, and turning a binary trace back into CSV or checking it against a rerun.
 //! - [`summary`]: the scalar results of a run that a vehicle engineer looks at first.
+//! - [`compare`], [`sensitivity`]: every controller over scenarios; Appendix B's studies.
+//! - [`plot`]: the thesis' figures as SVG.
+//! - [`latency`], [`bench`]: latency histograms, and the transport benchmarks.
 //! - [`tire_curve`]: pure-slip magic-formula curves, as CSV.
 //! - [`cli`]: the command line.
 //!
