@@ -188,6 +188,11 @@ pub struct Adaptive {
     pub adapt: bool,
     /// Floor of the tire loads in B_n(t), as a fraction of the static load (14-DOF).
     pub load_floor_fraction: f64,
+    /// The loop's known dead time [s] (sensor plus actuator delay, a whole number of control
+    /// periods; 0 by default, as in the thesis): the adaptive law then pairs the allocation
+    /// error with the virtual control of the command that caused it, that many periods older.
+    #[serde(default)]
+    pub loop_delay: f64,
     /// θ's groups.
     pub groups: Groups,
 }
@@ -259,6 +264,11 @@ pub struct LoadedController {
 }
 
 impl ControllerConfig {
+    /// The loop delay of `adaptive.loop_delay` in control periods.
+    pub fn loop_delay_periods(&self) -> usize {
+        (self.adaptive.loop_delay / self.period).round() as usize
+    }
+
     /// Reads a controller file and its vehicle model file.
     pub fn from_file(path: impl AsRef<Path>) -> Result<LoadedController, ControllerConfigError> {
         let path = path.as_ref();
@@ -370,6 +380,19 @@ impl ControllerConfig {
         }
         positive("adaptive.q", a.q)?;
         positive("adaptive.load_floor_fraction", a.load_floor_fraction)?;
+        let periods = a.loop_delay / self.period;
+        if !(a.loop_delay.is_finite() && (0.0..=1.0).contains(&a.loop_delay))
+            || (periods - periods.round()).abs() > 1e-9 * periods.max(1.0)
+        {
+            return Err((
+                "adaptive.loop_delay".into(),
+                format!(
+                    "must be a delay from 0 to 1 s and a whole number of control periods of {} \
+                     s, got {}",
+                    self.period, a.loop_delay
+                ),
+            ));
+        }
         let g = &a.groups;
         for (name, group) in [
             ("traction_per_force", &g.traction_per_force),

@@ -23,6 +23,7 @@
 pub mod allocation;
 pub mod baseline;
 pub mod config;
+pub mod delay_line;
 pub mod lyapunov;
 pub mod model;
 pub mod pi;
@@ -35,6 +36,7 @@ use plant::{PlantInput, SensorMeasurement};
 use serde::{Deserialize, Serialize};
 
 pub use config::{ControllerConfig, ControllerConfigError, LoadedController};
+pub use delay_line::DelayLine;
 pub use model::{Chapter, ControllerModel};
 
 /// What the driver asks for at one step.

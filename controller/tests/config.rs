@@ -54,3 +54,26 @@ fn bad_controller_files_name_the_file_and_field() {
         "{err}"
     );
 }
+
+#[test]
+fn the_loop_delay_is_a_whole_number_of_control_periods() {
+    let text = std::fs::read_to_string(dir().join("three_dof.toml")).unwrap();
+    // Absent: 0, the thesis' law.
+    let c = ControllerConfig::from_toml_str(&text, "c.toml").unwrap();
+    assert_eq!(
+        (c.adaptive.loop_delay, c.loop_delay_periods()),
+        (0.0, 0)
+    );
+    let with = |v: &str| text.replace("[adaptive]\n", &format!("[adaptive]\nloop_delay = {v}\n"));
+    let c = ControllerConfig::from_toml_str(&with("0.005"), "c.toml").unwrap();
+    assert_eq!(c.loop_delay_periods(), 5);
+    for bad in ["0.0015", "-0.001", "2.5"] {
+        let err = ControllerConfig::from_toml_str(&with(bad), "c.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.starts_with("c.toml: field `adaptive.loop_delay`") && err.contains(bad),
+            "{bad}: {err}"
+        );
+    }
+}

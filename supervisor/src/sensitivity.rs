@@ -14,7 +14,9 @@
 //!   keeps the truth.
 //!
 //! - **Dead time** (not in the thesis): sensor and actuator delays of the given lengths, one at
-//!   a time, simulated inside the loop: what latency costs the allocator.
+//!   a time, simulated inside the loop: what latency costs the allocator; for the adaptive
+//!   allocation also with the delay made known to its adaptive law (`adaptive.loop_delay`,
+//!   study names ending in `_aware`).
 //!
 //! Each run is a normal in-process run whose outputs are kept under
 //! `<out>/<scenario>/<controller>/<study>/`; the table reports the measures of `summary.json`.
@@ -174,12 +176,31 @@ fn variants(s: &Scenario, studies: &Studies) -> Result<Vec<(String, Scenario)>, 
     }
     for &d in &studies.delays {
         let ms = d * 1000.0;
-        let delayed = |sensor: f64, actuator: f64| s.clone().with_delay(sensor, actuator);
-        out.push((format!("sensor_{ms}ms"), delayed(d, 0.0).map_err(Box::new)?));
-        out.push((
-            format!("actuator_{ms}ms"),
-            delayed(0.0, d).map_err(Box::new)?,
-        ));
+        for (name, sensor, actuator) in [("sensor", d, 0.0), ("actuator", 0.0, d)] {
+            let delayed = s.clone().with_delay(sensor, actuator).map_err(Box::new)?;
+            // The adaptive law told the loop's dead time (`adaptive.loop_delay`): whether
+            // aligning the adaptation with it recovers what the delay cost.
+            if s.closed_loop.controller == ControllerKind::Adaptive
+                && let Some(loaded) = &s.closed_loop.loaded
+            {
+                let period = loaded.config.period;
+                let periods = d / period;
+                if (periods - periods.round()).abs() > 1e-9 * periods.max(1.0) {
+                    return Err(SensitivityError::Settings(format!(
+                        "a delay of {d} s is not a whole number of the controller's periods of \
+                         {period} s, which the delay-aware study needs"
+                    )));
+                }
+                let mut aware = delayed.clone();
+                if let Some(l) = &mut aware.closed_loop.loaded {
+                    l.config.adaptive.loop_delay = d;
+                }
+                out.push((format!("{name}_{ms}ms"), delayed));
+                out.push((format!("{name}_{ms}ms_aware"), aware));
+            } else {
+                out.push((format!("{name}_{ms}ms"), delayed));
+            }
+        }
     }
     for (study, v) in &out {
         let check = v.vehicle.validate().and_then(|()| {

@@ -603,7 +603,9 @@ fn sensitivity_runs_each_study_and_refuses_bad_settings() {
             "mass_x1.1",
             "noise_10pct_1",
             "sensor_2ms",
-            "actuator_2ms"
+            "sensor_2ms_aware",
+            "actuator_2ms",
+            "actuator_2ms_aware"
         ]
     );
     assert!(

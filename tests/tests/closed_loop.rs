@@ -254,3 +254,46 @@ fn appendix_b_the_adaptive_allocation_stays_stable_with_a_wrong_mass_or_noisy_pa
         }
     }
 }
+
+#[test]
+fn an_adaptive_law_told_the_loop_delay_recovers_what_the_delay_cost() {
+    let name = "3dof_20ms_rear_right_traction_loss";
+    let nominal = run_delayed(name, ControllerKind::Adaptive, 0.0, 0.0);
+    let unaware = run_delayed(name, ControllerKind::Adaptive, 0.005, 0.0);
+    let mut s = scenario(name)
+        .with_controller(ControllerKind::Adaptive)
+        .unwrap()
+        .with_delay(0.005, 0.0)
+        .unwrap();
+    s.closed_loop
+        .loaded
+        .as_mut()
+        .unwrap()
+        .config
+        .adaptive
+        .loop_delay = 0.005;
+    let out = tempfile::tempdir().unwrap();
+    let aware = run::run(&s, out.path()).unwrap().summary;
+    println!(
+        "yaw RMS error: no delay {:.4}, 5 ms unaware {:.4}, 5 ms aware {:.4} rad/s",
+        nominal.yaw_rate_rms_error, unaware.yaw_rate_rms_error, aware.yaw_rate_rms_error
+    );
+    // Five control periods of dead time mislead the thesis' law: it pairs the allocation error
+    // with the newest v, not with the v of the command that caused it (measured: 6 times the
+    // undelayed error, and a spin). θ frozen loses under 2 % to the same delay (README), so
+    // what the dead time costs the loop itself is small: told the delay, the law must come
+    // within 20 % of the undelayed error (measured 2 %), and it must not spin.
+    assert!(
+        unaware.yaw_rate_rms_error > 3.0 * nominal.yaw_rate_rms_error,
+        "the unaware law was not hurt: {} vs {}",
+        unaware.yaw_rate_rms_error,
+        nominal.yaw_rate_rms_error
+    );
+    assert!(!aware.spun);
+    assert!(
+        aware.yaw_rate_rms_error < 1.2 * nominal.yaw_rate_rms_error,
+        "aware {} vs undelayed {}",
+        aware.yaw_rate_rms_error,
+        nominal.yaw_rate_rms_error
+    );
+}

@@ -128,8 +128,10 @@ pub struct AdaptiveFourteenDof {
     period: f64,
     limits: ActuatorLimits,
     load_floor: [f64; 4],
-    last_v: SVector<f64, NV>,
-    last_nominal: SVector<f64, NV>,
+    /// The (v, v_nominal) of the command whose effect the next measurement shows: the last
+    /// one, or with a known loop delay of n periods the one n periods before it.
+    caused: (SVector<f64, NV>, SVector<f64, NV>),
+    history: crate::DelayLine<(SVector<f64, NV>, SVector<f64, NV>)>,
     last_steer: [f64; 4],
     telemetry: Telemetry,
 }
@@ -149,8 +151,11 @@ impl AdaptiveFourteenDof {
             period: c.period,
             limits: ActuatorLimits::new(c),
             load_floor,
-            last_v: SVector::zeros(),
-            last_nominal: SVector::zeros(),
+            caused: (SVector::zeros(), SVector::zeros()),
+            history: crate::DelayLine::new(
+                c.loop_delay_periods(),
+                (SVector::zeros(), SVector::zeros()),
+            ),
             last_steer: [0.0; 4],
             telemetry: Telemetry::default(),
         })
@@ -182,7 +187,7 @@ impl Controller for AdaptiveFourteenDof {
         // Reorder (F, F_y, M_z, M_y, M_x) into v's order [F_c, M_z, F_yc, M_y, M_x].
         let produced = SVector::<f64, NV>::from([p[0], p[2], p[1], p[3], p[4]]);
         self.allocator
-            .update(&self.last_v, &self.last_nominal, &produced, dt);
+            .update(&self.caused.0, &self.caused.1, &produced, dt);
 
         let vc = self.laws.update(&self.model, m, driver, dt);
         let v = SVector::<f64, NV>::from([
@@ -212,8 +217,7 @@ impl Controller for AdaptiveFourteenDof {
             taken[k] = (clipped[k] - u[k]) * bn[k];
         }
         let nominal = v + self.allocator.b() * taken;
-        self.last_v = v;
-        self.last_nominal = nominal;
+        self.caused = self.history.push((v, nominal));
 
         let front = driver.front_steer;
         let steer = [

@@ -73,8 +73,10 @@ pub struct AdaptiveThreeDof {
     allocator: AdaptiveAllocator<NV, NU>,
     period: f64,
     limits: ActuatorLimits,
-    last_v: SVector<f64, NV>,
-    last_nominal: SVector<f64, NV>,
+    /// The (v, v_nominal) of the command whose effect the next measurement shows: the last
+    /// one, or with a known loop delay of n periods the one n periods before it.
+    caused: (SVector<f64, NV>, SVector<f64, NV>),
+    history: crate::DelayLine<(SVector<f64, NV>, SVector<f64, NV>)>,
     telemetry: Telemetry,
 }
 
@@ -91,8 +93,11 @@ impl AdaptiveThreeDof {
             allocator,
             period: c.period,
             limits: ActuatorLimits::new(c),
-            last_v: SVector::zeros(),
-            last_nominal: SVector::zeros(),
+            caused: (SVector::zeros(), SVector::zeros()),
+            history: crate::DelayLine::new(
+                c.loop_delay_periods(),
+                (SVector::zeros(), SVector::zeros()),
+            ),
             telemetry: Telemetry::default(),
         })
     }
@@ -111,7 +116,7 @@ impl Controller for AdaptiveThreeDof {
         let produced = self.model.produced(m, driver);
         let produced = SVector::<f64, NV>::new(produced[0], produced[1], produced[2]);
         self.allocator
-            .update(&self.last_v, &self.last_nominal, &produced, dt);
+            .update(&self.caused.0, &self.caused.1, &produced, dt);
 
         let vc = self.laws.update(&self.model, m, driver, dt);
         let v = SVector::<f64, NV>::new(vc.traction_force, vc.lateral_force, vc.yaw_moment);
@@ -125,8 +130,7 @@ impl Controller for AdaptiveThreeDof {
             clipped[2 + i] = u[2 + i].clamp(-cap, cap);
         }
         let nominal = v + self.allocator.b() * (clipped - u);
-        self.last_v = v;
-        self.last_nominal = nominal;
+        self.caused = self.history.push((v, nominal));
 
         let t = &mut self.telemetry;
         t.yaw_rate_ref = self.laws.yaw_rate_ref;
