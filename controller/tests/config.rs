@@ -60,10 +60,7 @@ fn the_loop_delay_is_a_whole_number_of_control_periods() {
     let text = std::fs::read_to_string(dir().join("three_dof.toml")).unwrap();
     // Absent: 0, the thesis' law.
     let c = ControllerConfig::from_toml_str(&text, "c.toml").unwrap();
-    assert_eq!(
-        (c.adaptive.loop_delay, c.loop_delay_periods()),
-        (0.0, 0)
-    );
+    assert_eq!((c.adaptive.loop_delay, c.loop_delay_periods()), (0.0, 0));
     let with = |v: &str| text.replace("[adaptive]\n", &format!("[adaptive]\nloop_delay = {v}\n"));
     let c = ControllerConfig::from_toml_str(&with("0.005"), "c.toml").unwrap();
     assert_eq!(c.loop_delay_periods(), 5);

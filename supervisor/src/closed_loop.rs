@@ -134,6 +134,16 @@ pub struct Delay {
     pub sensor_steps: u64,
     /// Actuator delay in plant steps, n_a.
     pub actuator_steps: u64,
+    /// Sensor jitter: the largest extra delay \[s\].
+    pub sensor_jitter: f64,
+    /// Actuator jitter: the largest extra delay \[s\].
+    pub actuator_jitter: f64,
+    /// Sensor jitter in plant steps.
+    pub sensor_jitter_steps: u64,
+    /// Actuator jitter in plant steps.
+    pub actuator_jitter_steps: u64,
+    /// Seed of the jitter.
+    pub seed: u64,
 }
 
 /// The `[delay]` table as written in the scenario file.
@@ -144,6 +154,11 @@ pub(crate) struct DelayTable {
     pub(crate) sensor: f64,
     #[serde(default)]
     pub(crate) actuator: f64,
+    #[serde(default)]
+    pub(crate) sensor_jitter: f64,
+    #[serde(default)]
+    pub(crate) actuator_jitter: f64,
+    pub(crate) seed: Option<u64>,
 }
 
 /// Longest delay a scenario may ask for \[s\].
@@ -180,6 +195,11 @@ pub(crate) fn delay(table: Option<&DelayTable>, step: f64) -> Result<Delay, Fiel
         actuator: t.actuator,
         sensor_steps: steps("sensor", t.sensor)?,
         actuator_steps: steps("actuator", t.actuator)?,
+        sensor_jitter: t.sensor_jitter,
+        actuator_jitter: t.actuator_jitter,
+        sensor_jitter_steps: steps("sensor_jitter", t.sensor_jitter)?,
+        actuator_jitter_steps: steps("actuator_jitter", t.actuator_jitter)?,
+        seed: t.seed.unwrap_or(1),
     })
 }
 

@@ -43,6 +43,7 @@ pub mod plot;
 pub mod profile;
 pub mod record;
 pub mod replay;
+pub mod rng;
 pub mod run;
 pub mod runtime;
 pub mod scenario;

@@ -362,10 +362,16 @@ impl Scenario {
         Ok(self)
     }
 
-    /// Replaces the scenario's `[delay]` (sensor and actuator delays in seconds), checked as the
-    /// file's would be.
+    /// Replaces the scenario's `[delay]` with these sensor and actuator delays in seconds (no
+    /// jitter), checked as the file's would be.
     pub fn with_delay(mut self, sensor: f64, actuator: f64) -> Result<Self, ScenarioError> {
-        let table = DelayTable { sensor, actuator };
+        let table = DelayTable {
+            sensor,
+            actuator,
+            sensor_jitter: 0.0,
+            actuator_jitter: 0.0,
+            seed: None,
+        };
         self.closed_loop.delay =
             closed_loop::delay(Some(&table), self.step).map_err(|(field, reason)| {
                 ScenarioError::Invalid {

@@ -118,26 +118,6 @@ pub struct Row {
     pub final_speed: f64,
 }
 
-/// A tiny deterministic generator (xorshift64*), uniform in [−1, 1].
-struct Noise(u64);
-
-impl Noise {
-    fn new(seed: u64) -> Self {
-        // Never zero (xorshift's fixed point); spread small seeds.
-        Self(seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1)
-    }
-
-    fn uniform(&mut self) -> f64 {
-        let mut x = self.0;
-        x ^= x >> 12;
-        x ^= x << 25;
-        x ^= x >> 27;
-        self.0 = x;
-        let bits = x.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11;
-        2.0 * (bits as f64 / (1u64 << 53) as f64) - 1.0
-    }
-}
-
 /// The controller's model with every estimated parameter off by a factor 1 + σ u.
 pub fn perturbed(
     model: &VehicleParams,
@@ -165,11 +145,11 @@ fn variants(s: &Scenario, studies: &Studies) -> Result<Vec<(String, Scenario)>, 
         v.vehicle.mass.sprung *= f;
         out.push((format!("mass_x{f}"), v));
     }
-    let mut noise = Noise::new(studies.seed);
+    let mut noise = crate::rng::XorShift::new(studies.seed);
     for k in 1..=studies.samples {
         let mut v = s.clone();
         if let Some(loaded) = &mut v.closed_loop.loaded {
-            loaded.model = perturbed(&loaded.model, studies.noise, &mut || noise.uniform());
+            loaded.model = perturbed(&loaded.model, studies.noise, &mut || noise.symmetric());
         }
         let pct = (studies.noise * 100.0).round();
         out.push((format!("noise_{pct}pct_{k}"), v));
@@ -296,23 +276,10 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_noise_is_uniform_in_the_unit_interval_and_repeats_with_its_seed() {
-        let mut a = Noise::new(7);
-        let xs: Vec<f64> = (0..10_000).map(|_| a.uniform()).collect();
-        assert!(xs.iter().all(|x| (-1.0..1.0).contains(x)));
-        // The mean of 10 000 uniform draws on [−1, 1] has σ = 0.577/100: 0.03 is five σ.
-        let mean = xs.iter().sum::<f64>() / xs.len() as f64;
-        assert!(mean.abs() < 0.03, "{mean}");
-        assert!(xs.iter().any(|x| *x > 0.99) && xs.iter().any(|x| *x < -0.99));
-        let mut b = Noise::new(7);
-        assert!(xs.iter().all(|x| *x == b.uniform()));
-    }
-
-    #[test]
     fn a_perturbed_model_moves_only_the_estimated_parameters_within_sigma() {
         let p = VehicleParams::thesis();
-        let mut n = Noise::new(3);
-        let q = perturbed(&p, 0.1, &mut || n.uniform());
+        let mut n = crate::rng::XorShift::new(3);
+        let q = perturbed(&p, 0.1, &mut || n.symmetric());
         let ratio = |a: f64, b: f64| b / a;
         for (a, b) in [
             (p.mass.sprung, q.mass.sprung),

@@ -235,6 +235,10 @@ pub struct Summary {
     pub sensor_delay_s: f64,
     /// Simulated actuator delay \[s\] (0 without).
     pub actuator_delay_s: f64,
+    /// Largest extra sensor delay of the jitter \[s\] (0 without).
+    pub sensor_jitter_s: f64,
+    /// Largest extra actuator delay of the jitter \[s\] (0 without).
+    pub actuator_jitter_s: f64,
 }
 
 /// The closed-loop part of a summary.
@@ -350,6 +354,8 @@ impl Summary {
             events_applied: closed.events_applied,
             sensor_delay_s: closed.delay.sensor,
             actuator_delay_s: closed.delay.actuator,
+            sensor_jitter_s: closed.delay.sensor_jitter,
+            actuator_jitter_s: closed.delay.actuator_jitter,
         }
     }
 }

@@ -102,6 +102,11 @@ fn a_delay_the_step_cannot_express_is_an_error_naming_the_field() {
         ("actuator = -0.001", "delay.actuator", "from 0 to 1"),
         ("actuator = 2.0", "delay.actuator", "from 0 to 1"),
         ("sensors = 0.001", "sensors", "unknown field"),
+        (
+            "sensor_jitter = 0.0025",
+            "delay.sensor_jitter",
+            "not a whole number of plant steps",
+        ),
     ] {
         let text = format!("{base}\n[delay]\n{table}\n");
         let err = Scenario::from_toml_str(&text, &file)

@@ -326,11 +326,14 @@ fn a_paused_run_resumes_and_computes_the_same_bytes() {
 }
 
 #[test]
-fn delays_inside_the_handshake_give_the_same_bytes_in_three_processes() {
+fn delays_and_jitter_inside_the_handshake_give_the_same_bytes_in_three_processes() {
     let dir = tempfile::tempdir().unwrap();
     let s = scenario(dir.path(), "14dof_20ms_combined_fault", 4.0);
     let mut text = std::fs::read_to_string(&s).unwrap();
-    text.push_str("\n[delay]\nsensor = 0.004\nactuator = 0.002\n");
+    text.push_str(
+        "\n[delay]\nsensor = 0.004\nactuator = 0.002\nsensor_jitter = 0.003\n\
+         actuator_jitter = 0.001\nseed = 7\n",
+    );
     std::fs::write(&s, text).unwrap();
     let reference = dir.path().join("in_process");
     let o = run(&s, &reference, &["--in-process"]);

@@ -198,20 +198,6 @@ pub fn plant_main(o: &ChildOptions) -> Result<(), String> {
     }
 }
 
-/// A tiny deterministic generator for the jitter knob (xorshift64*).
-struct Jitter(u64);
-
-impl Jitter {
-    fn next(&mut self) -> u64 {
-        let mut x = self.0;
-        x ^= x >> 12;
-        x ^= x << 25;
-        x ^= x >> 27;
-        self.0 = x;
-        x.wrapping_mul(0x2545_f491_4f6c_dd1d)
-    }
-}
-
 /// The controller process: answers each measurement with a command for the same step.
 pub fn controller_main(o: &ChildOptions) -> Result<(), String> {
     let e = |x: channel::ChannelError| x.to_string();
@@ -239,7 +225,7 @@ pub fn controller_main(o: &ChildOptions) -> Result<(), String> {
     let mut jitter = std::env::var(JITTER_ENV)
         .ok()
         .and_then(|v| v.parse::<u64>().ok())
-        .map(|s| Jitter(s | 1));
+        .map(crate::rng::XorShift::new);
     loop {
         // The controller waits as long as the run lasts: the plant's liveness, not a timeout,
         // ends its wait (a long simulation step or a paused run is not a fault).
@@ -259,7 +245,7 @@ pub fn controller_main(o: &ChildOptions) -> Result<(), String> {
         }
         let input = control.control(&m.measurement, &m.driver);
         if let Some(j) = jitter.as_mut() {
-            let r = j.next();
+            let r = j.next_u64();
             if r % 4 == 0 {
                 std::thread::sleep(Duration::from_micros((r >> 8) % 2000));
             }
