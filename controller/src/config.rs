@@ -263,6 +263,22 @@ pub struct LoadedController {
     pub model: VehicleParams,
 }
 
+/// `value / unit` when it is a whole number (within 1e-9 relative, for decimal times such as
+/// 0.003 s over 0.0005 s), else `None`. Delays, periods and durations that must be whole
+/// numbers of steps or periods are checked with it.
+///
+/// ```
+/// use controller::config::whole_multiple;
+/// assert_eq!(whole_multiple(0.003, 0.0005), Some(6));
+/// assert_eq!(whole_multiple(0.0015, 0.001), None);
+/// assert_eq!(whole_multiple(0.0, 0.001), Some(0));
+/// ```
+pub fn whole_multiple(value: f64, unit: f64) -> Option<u64> {
+    let n = value / unit;
+    (n.is_finite() && n >= 0.0 && (n - n.round()).abs() <= 1e-9 * n.max(1.0))
+        .then(|| n.round() as u64)
+}
+
 impl ControllerConfig {
     /// The loop delay of `adaptive.loop_delay` in control periods.
     pub fn loop_delay_periods(&self) -> usize {
@@ -380,9 +396,8 @@ impl ControllerConfig {
         }
         positive("adaptive.q", a.q)?;
         positive("adaptive.load_floor_fraction", a.load_floor_fraction)?;
-        let periods = a.loop_delay / self.period;
         if !(a.loop_delay.is_finite() && (0.0..=1.0).contains(&a.loop_delay))
-            || (periods - periods.round()).abs() > 1e-9 * periods.max(1.0)
+            || whole_multiple(a.loop_delay, self.period).is_none()
         {
             return Err((
                 "adaptive.loop_delay".into(),

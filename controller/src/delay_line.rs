@@ -1,6 +1,6 @@
-//! A fixed delay of n samples: what came in n pushes ago comes out. The supervisor simulates
-//! sensor and actuator dead time with it; the adaptive allocation aligns its adaptation with a
-//! known loop delay with it.
+//! A fixed delay of n samples: what came in n pushes ago comes out. The adaptive allocation
+//! aligns its adaptation with a known loop delay with it (the supervisor's simulated dead time,
+//! which may jitter, has a line of its own, `supervisor::delay::JitterLine`).
 //!
 //! # Examples
 //! ```
@@ -35,15 +35,5 @@ impl<T: Copy> DelayLine<T> {
         let out = std::mem::replace(&mut self.slots[self.next], value);
         self.next = (self.next + 1) % self.slots.len();
         out
-    }
-
-    /// Sets every slot to `value` (what the line has "always" carried).
-    pub fn fill(&mut self, value: T) {
-        self.slots.fill(value);
-    }
-
-    /// The delay in pushes.
-    pub fn steps(&self) -> usize {
-        self.slots.len()
     }
 }

@@ -37,6 +37,9 @@ pub struct Header {
     pub controller: String,
     /// Planned steps.
     pub steps: u64,
+    /// How the scenario that ran differed from its file, if it was changed in memory
+    /// ([`crate::scenario::Scenario::modified`]): replay refuses such a recording.
+    pub modified: Option<String>,
 }
 
 /// One item of the recording.

@@ -402,12 +402,27 @@ fn tire(args: TireArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
     }
 }
 
+/// Longest duration an option takes [s]: 11 days, beyond any run here.
+const MAX_SECONDS: f64 = 1e6;
+
+/// A duration option: a finite number of seconds from `min` to [`MAX_SECONDS`].
+fn seconds(v: f64, option: &str, min: f64) -> Result<Duration, CliError> {
+    if v.is_finite() && (min..=MAX_SECONDS).contains(&v) {
+        Duration::try_from_secs_f64(v).map_err(|e| CliError::Controller(format!("--{option}: {e}")))
+    } else {
+        Err(CliError::Controller(format!(
+            "--{option} must be a number of seconds from {min} to {MAX_SECONDS}, got {v}"
+        )))
+    }
+}
+
 /// A controller named on the command line.
 fn controller_kind(name: &str) -> Result<ControllerKind, CliError> {
     ControllerKind::from_name(name).ok_or_else(|| {
+        let names: Vec<&str> = ControllerKind::ALL.iter().map(|k| k.name()).collect();
         CliError::Controller(format!(
-            "--controller must be adaptive, baseline, none, adaptive_frozen, wls or \
-             baseline_fixed, got \"{name}\""
+            "--controller must be one of {}, got \"{name}\"",
+            names.join(", ")
         ))
     })
 }
@@ -417,11 +432,12 @@ fn run_scenario(args: RunArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
     if let Some(name) = &args.controller {
         scenario = scenario.with_controller(controller_kind(name)?)?;
     }
+    // A rate below 0.001 (a thousand wall seconds per simulated one) is no pace but a stall.
     if let Some(p) = args.pace
-        && !(p.is_finite() && p > 0.0)
+        && !(p.is_finite() && (1e-3..=1e6).contains(&p))
     {
         return Err(CliError::Controller(format!(
-            "--pace must be a positive rate, got {p}"
+            "--pace must be a rate from 0.001 to 1e6 (simulated seconds per wall second), got {p}"
         )));
     }
     install_ctrl_c();
@@ -448,16 +464,11 @@ fn run_scenario(args: RunArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
                 args.wait
             ))
         })?;
-        if !(args.peer_timeout.is_finite() && args.peer_timeout > 0.0) {
-            return Err(CliError::Controller(format!(
-                "--peer-timeout must be a positive number of seconds, got {}",
-                args.peer_timeout
-            )));
-        }
+        let timeout = seconds(args.peer_timeout, "peer-timeout", 0.001)?;
         let program = std::env::current_exe().map_err(CliError::Stdout)?;
         let options = MultiOptions {
             wait,
-            timeout: Duration::from_secs_f64(args.peer_timeout),
+            timeout,
             program,
             pace: args.pace,
         };
@@ -530,17 +541,9 @@ fn plot(args: PlotArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
 /// `supervisor monitor`: list the runs, or attach to one and print it until it ends.
 fn monitor(args: MonitorArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
     use crate::runtime::wire::run_state;
-    let positive = |v: f64, what: &str| {
-        if v.is_finite() && v >= 0.0 {
-            Ok(Duration::from_secs_f64(v))
-        } else {
-            Err(CliError::Controller(format!(
-                "--{what} must be a number of seconds >= 0, got {v}"
-            )))
-        }
-    };
-    let period = positive(args.period, "period")?;
-    let wait = positive(args.wait_for, "wait-for")?;
+    // A status line more often than every 10 ms would only burn the core the run needs.
+    let period = seconds(args.period, "period", 0.01)?;
+    let wait = seconds(args.wait_for, "wait-for", 0.0)?;
     let out = |e: std::io::Error| CliError::Stdout(e);
     if args.list {
         let runs = monitor::list_runs()?;
@@ -707,7 +710,7 @@ fn bench(args: BenchArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
         transports: !args.skip_transports,
         scenario,
         with_spin: args.with_spin,
-        timeout: Duration::from_secs_f64(args.peer_timeout),
+        timeout: seconds(args.peer_timeout, "peer-timeout", 0.001)?,
         program: std::env::current_exe().map_err(CliError::Stdout)?,
     };
     install_ctrl_c();

@@ -181,14 +181,12 @@ pub(crate) fn delay(table: Option<&DelayTable>, step: f64) -> Result<Delay, Fiel
             // The step itself is refused with its own field.
             return Ok(0);
         }
-        let n = v / step;
-        if (n - n.round()).abs() > 1e-9 * n.max(1.0) {
-            return Err((
+        controller::config::whole_multiple(v, step).ok_or_else(|| {
+            (
                 field,
                 format!("{v} s is not a whole number of plant steps of {step} s"),
-            ));
-        }
-        Ok(n.round() as u64)
+            )
+        })
     };
     Ok(Delay {
         sensor: t.sensor,

@@ -24,6 +24,17 @@ pub enum ReplayError {
     /// Writing the outputs failed.
     #[error(transparent)]
     Run(#[from] Box<RunError>),
+    /// The recorded run's scenario was changed in memory: the file cannot rebuild it.
+    #[error(
+        "{file}: this recording is of a scenario changed in memory ({how}); its file cannot \
+         rebuild that run, so it is not replayed"
+    )]
+    Modified {
+        /// The binary trace.
+        file: String,
+        /// How it was changed.
+        how: String,
+    },
     /// The rerun differs from the recording.
     #[error("the rerun differs from the recording at {0}")]
     Mismatch(String),
@@ -63,6 +74,12 @@ impl Stepper for Recorded {
 
 fn load(bin: &Path) -> Result<(Scenario, Recorded), ReplayError> {
     let (header, records) = binary::read(bin)?;
+    if let Some(how) = header.modified {
+        return Err(ReplayError::Modified {
+            file: bin.display().to_string(),
+            how,
+        });
+    }
     let kind = ControllerKind::from_name(&header.controller).ok_or_else(|| {
         ReplayError::Malformed(format!("unknown controller {}", header.controller))
     })?;

@@ -341,6 +341,7 @@ pub fn run_observed(
         scenario: scenario.name.clone(),
         controller: spec.controller.name().to_string(),
         steps: scenario.steps,
+        modified: scenario.modified.clone(),
     };
     let mut binary = BinaryWriter::create(&out_dir.join(BINARY_FILE), &header)
         .map_err(|e| RunError::Binary(Box::new(e)))?;

@@ -201,6 +201,10 @@ pub struct Scenario {
     pub profiles: Profiles,
     /// The controller, the events and the obstacle.
     pub closed_loop: LoopSpec,
+    /// How the scenario differs from its file, when changed in memory (a sensitivity study, a
+    /// delay set by a caller): such a run cannot be replayed from the file, and its binary trace
+    /// says so. `None` for a scenario as read (a `--controller` override is recorded apart).
+    pub modified: Option<String>,
 }
 
 /// The fields of a scenario that are checked before its vehicle is loaded.
@@ -339,6 +343,7 @@ impl Scenario {
                 obstacle,
                 delay,
             },
+            modified: None,
         };
         scenario.check_against_vehicle().map_err(invalid)?;
         scenario.check_controller_period().map_err(invalid)?;
@@ -380,6 +385,9 @@ impl Scenario {
                     reason,
                 }
             })?;
+        self.modified = Some(format!(
+            "delay set to {sensor} s (sensor), {actuator} s (actuator)"
+        ));
         Ok(self)
     }
 
@@ -394,18 +402,17 @@ impl Scenario {
 
     /// The controller's period must be a whole number of plant steps.
     fn check_controller_period(&self) -> Result<(), FieldError> {
-        if let Some(l) = &self.closed_loop.loaded {
-            let ratio = l.config.period / self.step;
-            if ratio.round() < 1.0 || (ratio - ratio.round()).abs() > 1e-9 * ratio {
-                return Err(invalid(
-                    "controller_file",
-                    format!(
-                        "the controller's period of {} s is not a whole number of plant steps of \
-                         {} s: make the step divide the period",
-                        l.config.period, self.step
-                    ),
-                ));
-            }
+        if let Some(l) = &self.closed_loop.loaded
+            && controller::config::whole_multiple(l.config.period, self.step).is_none_or(|n| n < 1)
+        {
+            return Err(invalid(
+                "controller_file",
+                format!(
+                    "the controller's period of {} s is not a whole number of plant steps of {} \
+                     s: make the step divide the period",
+                    l.config.period, self.step
+                ),
+            ));
         }
         Ok(())
     }

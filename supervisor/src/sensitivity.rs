@@ -164,8 +164,7 @@ fn variants(s: &Scenario, studies: &Studies) -> Result<Vec<(String, Scenario)>, 
                 && let Some(loaded) = &s.closed_loop.loaded
             {
                 let period = loaded.config.period;
-                let periods = d / period;
-                if (periods - periods.round()).abs() > 1e-9 * periods.max(1.0) {
+                if controller::config::whole_multiple(d, period).is_none() {
                     return Err(SensitivityError::Settings(format!(
                         "a delay of {d} s is not a whole number of the controller's periods of \
                          {period} s, which the delay-aware study needs"
@@ -181,6 +180,9 @@ fn variants(s: &Scenario, studies: &Studies) -> Result<Vec<(String, Scenario)>, 
                 out.push((format!("{name}_{ms}ms"), delayed));
             }
         }
+    }
+    for (study, v) in out.iter_mut().skip(1) {
+        v.modified = Some(format!("sensitivity study {study}"));
     }
     for (study, v) in &out {
         let check = v.vehicle.validate().and_then(|()| {

@@ -612,6 +612,17 @@ fn sensitivity_runs_each_study_and_refuses_bad_settings() {
         out.join("3dof_16ms/adaptive/sensor_2ms/summary.json")
             .exists()
     );
+    // A study changed the scenario in memory: its recording cannot be replayed from the file,
+    // and replay says so instead of writing other numbers; the nominal run replays.
+    let bin = out.join("3dof_16ms/adaptive/sensor_2ms/trace.bin");
+    let err = assert_clean_failure(&supervisor(&["replay", bin.to_str().unwrap(), "--check"]));
+    assert!(
+        err.contains("changed in memory") && err.contains("sensor_2ms"),
+        "{err}"
+    );
+    let nominal = out.join("3dof_16ms/adaptive/nominal/trace.bin");
+    let o = supervisor(&["replay", nominal.to_str().unwrap(), "--check"]);
+    assert!(o.status.success(), "{}", stderr(&o));
 
     for (args, says) in [
         (vec!["--noise", "1.5"], "noise must be from 0 to 0.9"),

@@ -46,9 +46,9 @@ fn a_monitor_shows_the_rows_the_run_writes_and_changes_nothing() {
     let o = run(&s, &reference, &["--in-process"]);
     assert!(o.status.success(), "{}", stderr(&o));
 
-    // 4 s at twice real time: about 2 s to attach two monitors, one of each kind.
+    // 4 s at real time: time to attach two monitors, one of each kind, even on a loaded machine.
     let out = dir.path().join("multi");
-    let sim = start_paced(&s, &out, "2", &[]);
+    let sim = start_paced(&s, &out, "1", &[]);
     let out_arg = out.display().to_string();
     let (csv_file, csv_path) = output_file(dir.path(), "csv_monitor.out");
     let (text_file, text_path) = output_file(dir.path(), "text_monitor.out");
@@ -74,8 +74,8 @@ fn a_monitor_shows_the_rows_the_run_writes_and_changes_nothing() {
 
     // The CSV monitor printed the trace's header and then trace rows, byte for byte, in order,
     // ending with the run's last row. It attached while the run went, so it holds a tail of the
-    // trace: at least a few dozen rows of the 801 (a row every 5 ms of simulated time, 10 ms of
-    // wall time; the monitor polls every 10 ms and its queue holds 256 rows, so none is lost).
+    // trace: at least a few dozen rows of the 801 (a row every 5 ms of simulated and of wall
+    // time; the monitor polls every 10 ms and its queue holds 128 rows, so none is lost).
     let trace = lines(&out.join("trace.csv"));
     let shown = lines(&csv_path);
     assert_eq!(shown[0], trace[0], "header");
@@ -177,7 +177,32 @@ fn monitor_lists_runs_and_says_when_none_runs() {
         "{line}"
     );
     assert!(line.contains(" of 8000, pid "), "{line}");
-    signal(sim.id(), "-INT");
+    // A monitor attached to it reports, by name, a supervisor killed outright (no final row).
+    let (file, path) = output_file(dir.path(), "monitor.out");
+    let m = monitor(&["--out", &running.display().to_string()])
+        .stdout(file)
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = std::time::Instant::now();
+    while !std::fs::read_to_string(&path)
+        .unwrap()
+        .contains("attached to")
+    {
+        assert!(start.elapsed() < Duration::from_secs(20), "not attached");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    signal(sim.id(), "-KILL");
     let (o, _) = wait_exit(sim, Duration::from_secs(20));
-    assert!(!o.status.success(), "a stopped run exits non-zero");
+    assert!(!o.status.success());
+    let (o, _) = wait_exit(m, Duration::from_secs(10));
+    assert!(
+        !o.status.success(),
+        "the monitor says nothing of a killed run"
+    );
+    let err = stderr(&o);
+    assert!(
+        err.contains("the supervisor of 3dof_20ms") && err.contains("went away"),
+        "{err}"
+    );
 }

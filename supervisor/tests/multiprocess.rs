@@ -213,6 +213,36 @@ fn ctrl_c_stops_every_process_and_keeps_the_trace() {
 }
 
 #[test]
+fn ctrl_c_stops_an_in_process_run_too() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = scenario(dir.path(), "14dof_20ms", 10.0);
+    let out = dir.path().join("in_process");
+    // Paced at real time, the run would take 10 s; Ctrl-C must end it at once.
+    let child = command(&s, &out, &["--in-process", "--pace", "1"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    while !out.join("trace.csv").exists() {
+        assert!(
+            start.elapsed() < Duration::from_secs(20),
+            "the run did not start"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    std::thread::sleep(Duration::from_millis(300));
+    signal(child.id(), "-INT");
+    let (o, _) = wait_exit(child, Duration::from_secs(8));
+    let err = stderr(&o);
+    assert!(!o.status.success());
+    assert!(err.contains("interrupted"), "{err}");
+    let s = summary(&out);
+    assert_eq!(s["completed"], false);
+    assert!(s["steps_completed"].as_u64().unwrap() < 20_000);
+}
+
+#[test]
 fn a_child_of_another_wire_version_is_refused() {
     let dir = tempfile::tempdir().unwrap();
     let s = scenario(dir.path(), "14dof_13ms", 0.5);

@@ -198,12 +198,13 @@ fn dead_time_in_the_loop_costs_the_adaptive_allocation_tracking_but_not_stabilit
     assert_eq!(actuator.actuator_delay_s, 0.02);
     for (what, s) in [("sensor", &sensor), ("actuator", &actuator)] {
         assert!(!s.spun, "a 20 ms {what} delay spun the car");
-        // A dead time d alone shifts the yaw response by d: against the 4° sine (period 3 s,
-        // |r| up to ~0.5 rad/s) that is an error of ω d |r| ≈ 2.1 · 0.02 · 0.5 ≈ 0.02 rad/s
-        // over the 3 s manoeuvre, ≥ 0.005 rad/s RMS over the 10 s run; the loop's own reaction
-        // to the stale measurement only adds to it. A delay that was not applied adds nothing.
+        // 20 ms is 20 control periods of dead time: the adaptive law pairs each allocation
+        // error with a virtual control 20 periods too new and misadapts (the 3-DOF allocation
+        // spins with 5, README), on top of the lag the loop itself gets. Measured: 2.0 and 1.9
+        // times the undelayed error. 1.3 times is far above what a different step or rounding
+        // could produce, and a delay that was not applied gives 1.0.
         assert!(
-            s.yaw_rate_rms_error > none.yaw_rate_rms_error + 0.005,
+            s.yaw_rate_rms_error > 1.3 * none.yaw_rate_rms_error,
             "{what}: {} vs {} without delay",
             s.yaw_rate_rms_error,
             none.yaw_rate_rms_error

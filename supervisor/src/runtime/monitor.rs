@@ -19,6 +19,7 @@ use super::wire::{MONITOR_PREFIX, MonitorSample, read_text, run_state, write_tex
 use crate::record::LoopRow;
 use crate::run::Observer;
 use crate::scenario::Scenario;
+use iceoryx2::identifiers::UniqueNodeId;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
@@ -29,10 +30,11 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 /// Samples a monitor's queue holds: a monitor polling every 10 ms keeps up with a run that
-/// records 25 000 rows per second; a slower one loses the oldest, never the run's time.
-pub const MONITOR_QUEUE: usize = 256;
-/// Monitors that may attach to one run at once.
-pub const MAX_MONITORS: usize = 4;
+/// records 12 800 rows per second; a slower one loses the oldest, never the run's time.
+pub const MONITOR_QUEUE: usize = 128;
+/// Subscribers one run's monitor service takes at once: attached monitors, and the short-lived
+/// ones of `--list` and of monitors looking for their run.
+pub const MAX_MONITORS: usize = 8;
 
 /// The absolute form of an output directory, as runs announce it and monitors match it.
 pub fn absolute(dir: &Path) -> PathBuf {
@@ -195,6 +197,8 @@ pub struct Monitor {
     node: Node<Svc>,
     service: PortFactory<Svc, MonitorSample, ()>,
     subscriber: Subscriber<Svc, MonitorSample, ()>,
+    /// The run's supervisor, whose death (even by SIGKILL) ends the monitor.
+    publisher: Option<UniqueNodeId>,
     /// The run.
     pub info: RunInfo,
 }
@@ -296,10 +300,16 @@ impl Monitor {
                 let node = node("vdyn-monitor")?;
                 let name = ServiceName::new(&info.service).map_err(ipc)?;
                 if let Some((service, subscriber)) = open_run(&node, &name) {
+                    let mut publisher = None;
+                    service.dynamic_config().list_publishers(|p| {
+                        publisher = Some(p.node_id);
+                        CallbackProgression::Stop
+                    });
                     return Ok(Self {
                         node,
                         service,
                         subscriber,
+                        publisher,
                         info: (*info).clone(),
                     });
                 }
@@ -316,14 +326,29 @@ impl Monitor {
         }
     }
 
+    /// Whether the run's supervisor still lives: its node's state (a SIGKILLed process's node
+    /// reads dead at once; its publisher port would be counted until someone cleans up).
+    fn supervisor_alive(&self) -> bool {
+        match self.publisher {
+            Some(id) => !matches!(
+                Node::<Svc>::state_of(self.node.config(), id),
+                Ok(Some(NodeState::Dead(_)) | None)
+            ),
+            None => self.service.dynamic_config().number_of_publishers() > 0,
+        }
+    }
+
     /// Takes every sample that arrived since the last call, oldest first, into `out` (cleared
     /// first). An error means the supervisor went away without a final sample.
     pub fn drain(&mut self, out: &mut Vec<MonitorSample>) -> Result<(), MonitorError> {
         out.clear();
+        // Liveness first, then the queue: a final sample sent just before the supervisor left
+        // is taken, not mistaken for its absence.
+        let alive = self.supervisor_alive();
         while let Some(s) = self.subscriber.receive().map_err(ipc)? {
             out.push(*s);
         }
-        if out.is_empty() && self.service.dynamic_config().number_of_publishers() == 0 {
+        if out.is_empty() && !alive {
             let _ = self.node.try_cleanup_dead_nodes();
             return Err(MonitorError::SupervisorGone {
                 scenario: self.info.scenario.clone(),
