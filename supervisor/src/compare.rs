@@ -4,7 +4,7 @@
 //! frozen and with weighted least squares, the baseline with the (4.20) gain and with a fixed
 //! ratio, and the driver alone) it runs the scenario in-process, keeps its outputs under
 //! `<out>/<scenario>/<controller>/`, and prints a Markdown table of the measures of
-//! `summary.json` and the wall time per step. Runs are deterministic, so the table is too, but
+//! `summary.json` and the wall time per step (also as `<out>/compare.csv`). Runs are deterministic, so the table is too, but
 //! for the time column. The thesis' figures of each scenario, the adaptive allocation against
 //! the baseline and the driver alone, go to `<out>/<scenario>/figures/` ([`crate::plot`]).
 
@@ -34,6 +34,29 @@ pub enum CompareError {
     /// The table could not be written.
     #[error("cannot write the table: {0}")]
     Write(#[from] std::io::Error),
+    /// `compare.csv` could not be written.
+    #[error("{file}: cannot write: {source}")]
+    Csv {
+        /// The file.
+        file: String,
+        /// Why.
+        source: csv::Error,
+    },
+}
+
+/// The outcome table as CSV in the output directory (one header row; the wall time is the only
+/// column that differs between runs).
+pub const COMPARE_CSV: &str = "compare.csv";
+
+/// Writes `rows` as CSV with a header row (the field names), for MATLAB, pandas or a
+/// spreadsheet.
+pub fn write_csv<T: serde::Serialize>(file: &Path, rows: &[T]) -> Result<(), csv::Error> {
+    let mut w = csv::Writer::from_path(file)?;
+    for r in rows {
+        w.serialize(r)?;
+    }
+    w.flush()?;
+    Ok(())
 }
 
 /// The controllers whose runs the figures overlay, as the thesis' figures do.
@@ -43,8 +66,8 @@ pub const FIGURE_CONTROLLERS: [ControllerKind; 3] = [
     ControllerKind::None,
 ];
 
-/// One row of the table.
-#[derive(Debug, Clone, PartialEq)]
+/// One row of the table (and of `compare.csv`).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Row {
     /// Scenario name.
     pub scenario: String,
@@ -137,5 +160,10 @@ pub fn compare(
             base.closed_loop.obstacle.map(|o| o.bounds()),
         )?;
     }
+    let file = out.join(COMPARE_CSV);
+    write_csv(&file, &rows).map_err(|source| CompareError::Csv {
+        file: file.display().to_string(),
+        source,
+    })?;
     Ok(rows)
 }

@@ -19,7 +19,8 @@
 //!   study names ending in `_aware`).
 //!
 //! Each run is a normal in-process run whose outputs are kept under
-//! `<out>/<scenario>/<controller>/<study>/`; the table reports the measures of `summary.json`.
+//! `<out>/<scenario>/<controller>/<study>/`; the table reports the measures of `summary.json`
+//! (also as `<out>/sensitivity.csv`).
 
 use crate::run::{self, RunError};
 use crate::scenario::{Scenario, ScenarioError};
@@ -27,6 +28,9 @@ use controller::ControllerKind;
 use plant::VehicleParams;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+
+/// The table as CSV in the output directory.
+pub const SENSITIVITY_CSV: &str = "sensitivity.csv";
 
 /// What to vary.
 #[derive(Debug, Clone, PartialEq)]
@@ -95,10 +99,18 @@ pub enum SensitivityError {
     /// The table could not be written.
     #[error("cannot write the table: {0}")]
     Write(#[from] std::io::Error),
+    /// `sensitivity.csv` could not be written.
+    #[error("{file}: cannot write: {source}")]
+    Csv {
+        /// The file.
+        file: String,
+        /// Why.
+        source: csv::Error,
+    },
 }
 
-/// One run of a study.
-#[derive(Debug, Clone, PartialEq)]
+/// One run of a study (and a row of `sensitivity.csv`).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Row {
     /// The scenario.
     pub scenario: String,
@@ -270,6 +282,11 @@ pub fn sensitivity(
             }
         }
     }
+    let file = out.join(SENSITIVITY_CSV);
+    crate::compare::write_csv(&file, &rows).map_err(|source| SensitivityError::Csv {
+        file: file.display().to_string(),
+        source,
+    })?;
     Ok(rows)
 }
 

@@ -612,6 +612,15 @@ fn sensitivity_runs_each_study_and_refuses_bad_settings() {
         out.join("3dof_16ms/adaptive/sensor_2ms/summary.json")
             .exists()
     );
+    // The same table as CSV, a row per run, for MATLAB or pandas.
+    let csv_text = std::fs::read_to_string(out.join("sensitivity.csv")).unwrap();
+    let mut lines = csv_text.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "scenario,controller,study,spun,max_side_slip_deg,yaw_rate_rms_error,\
+         max_lateral_deviation_m,final_speed"
+    );
+    assert_eq!(lines.count(), studies.len());
     // A study changed the scenario in memory: its recording cannot be replayed from the file,
     // and replay says so instead of writing other numbers; the nominal run replays.
     let bin = out.join("3dof_16ms/adaptive/sensor_2ms/trace.bin");
@@ -644,5 +653,57 @@ fn sensitivity_runs_each_study_and_refuses_bad_settings() {
         all.extend(args);
         let err = assert_clean_failure(&supervisor(&all));
         assert!(err.contains(says), "{err}");
+    }
+}
+
+#[test]
+fn compare_runs_every_controller_and_writes_table_csv_and_figures() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = repo().join("scenarios/3dof_16ms.toml");
+    let out = dir.path().join("cmp");
+    let o = supervisor(&[
+        "compare",
+        case.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let table = stdout(&o);
+    let controllers: Vec<&str> = table
+        .lines()
+        .skip(2)
+        .map(|l| l.split(" | ").nth(1).unwrap())
+        .collect();
+    assert_eq!(
+        controllers,
+        [
+            "adaptive",
+            "adaptive_frozen",
+            "wls",
+            "baseline",
+            "baseline_fixed",
+            "none"
+        ]
+    );
+    let csv_text = std::fs::read_to_string(out.join("compare.csv")).unwrap();
+    assert!(
+        csv_text.starts_with("scenario,controller,spun,"),
+        "{csv_text}"
+    );
+    assert_eq!(csv_text.lines().count(), 1 + 6);
+    // The table's numbers are the runs' own summaries.
+    let summary: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("3dof_16ms/adaptive/summary.json")).unwrap(),
+    )
+    .unwrap();
+    let rms = summary["yaw_rate_rms_error"].as_f64().unwrap();
+    assert!(table.contains(&format!("| {rms:.4} |")), "{table}");
+    for f in [
+        "yaw_rate.svg",
+        "path.svg",
+        "side_slip.svg",
+        "theta_norm.svg",
+    ] {
+        assert!(out.join("3dof_16ms/figures").join(f).exists(), "{f}");
     }
 }
