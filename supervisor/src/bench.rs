@@ -21,7 +21,7 @@
 //! 3. **The lock-step itself**: a scenario (by default the 14-DOF thesis case with the combined
 //!    fault, 20 000 steps of 0.5 ms) through [`run::run_multi`] with each wait strategy (`spin`
 //!    only with `--with-spin`: three spinners on two cores take about 100 s), and in-process
-//!    ([`run::run`]) as the floor; the step latency is the run's own `timing.json` figure
+//!    ([`run::run`]) as the floor, and all three pinned to core 0 with `block` (`run --pin`); the step latency is the run's own `timing.json` figure
 //!    (`step_latency`: the round trip to the plant, and to the controller on its control steps,
 //!    including their computation, 2.7 µs a plant step and 0.4 µs a control step).
 //!
@@ -354,6 +354,21 @@ pub fn run(o: &BenchOptions, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
                 wait.map_or_else(|| "in-process".into(), |w| w.name())
             ));
             entries.push(lockstep(o, scenario, wait)?);
+        }
+        // All three processes on one core, blocking: the hand-off stays on the core.
+        progress(&format!(
+            "lock-step {} ({} steps), block, pinned to core 0",
+            scenario.name, scenario.steps
+        ));
+        match crate::runtime::affinity::pin_to(0) {
+            Ok(pin) => {
+                let mut entry = lockstep(o, scenario, Some(WaitStrategy::Block))?;
+                drop(pin);
+                entry.wait = "block, pinned".into();
+                entry.cores = 1;
+                entries.push(entry);
+            }
+            Err(e) => progress(&format!("skipped: {e}")),
         }
     }
     Ok(BenchReport {

@@ -271,9 +271,10 @@ pub struct RunArgs {
     /// Run plant and controller in this one process instead of three processes.
     #[arg(long)]
     pub in_process: bool,
-    /// How the processes wait for each other: block, spin, or spin-then-block[:<µs>].
-    #[arg(long, default_value = "spin-then-block:20")]
-    pub wait: String,
+    /// How the processes wait for each other: block, spin, or spin-then-block[:<µs>]
+    /// [default: spin-then-block:20, or block with --pin].
+    #[arg(long)]
+    pub wait: Option<String>,
     /// Seconds to wait for an answer from a live process before calling it hung.
     #[arg(long, default_value_t = 10.0)]
     pub peer_timeout: f64,
@@ -281,6 +282,10 @@ pub struct RunArgs {
     /// as possible].
     #[arg(long)]
     pub pace: Option<f64>,
+    /// Pin the supervisor, the plant and the controller to this CPU core (with --wait block,
+    /// the fastest on a VM whose cross-core wake-ups are slow; see README) [default: no pin].
+    #[arg(long)]
+    pub pin: Option<usize>,
 }
 
 /// Why a command failed.
@@ -440,6 +445,12 @@ fn run_scenario(args: RunArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
             "--pace must be a rate from 0.001 to 1e6 (simulated seconds per wall second), got {p}"
         )));
     }
+    // Pinned before anything starts: the children inherit it.
+    let _pin = args
+        .pin
+        .map(crate::runtime::affinity::pin_to)
+        .transpose()
+        .map_err(|e| CliError::Controller(e.to_string()))?;
     install_ctrl_c();
     listen_to_stdin();
     // A monitor is a courtesy: a run goes on without one if iceoryx2 cannot offer it.
@@ -458,10 +469,16 @@ fn run_scenario(args: RunArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
         let mut stepper = run::InProcess::new(&scenario)?;
         run::run_observed(&scenario, &args.out, &mut stepper, args.pace, observer)?
     } else {
-        let wait = WaitStrategy::parse(&args.wait).ok_or_else(|| {
+        // On one core a spinning process only delays the one it waits for: block there.
+        let default_wait = if args.pin.is_some() {
+            "block"
+        } else {
+            "spin-then-block:20"
+        };
+        let text = args.wait.as_deref().unwrap_or(default_wait);
+        let wait = WaitStrategy::parse(text).ok_or_else(|| {
             CliError::Controller(format!(
-                "--wait must be block, spin, spin-then-block or spin-then-block:<microseconds>, got \"{}\"",
-                args.wait
+                "--wait must be block, spin, spin-then-block or spin-then-block:<microseconds>, got \"{text}\""
             ))
         })?;
         let timeout = seconds(args.peer_timeout, "peer-timeout", 0.001)?;

@@ -95,7 +95,10 @@ fn a_short_lockstep_reports_each_wait_and_in_process() {
     assert!(o.status.success(), "{}", stderr(&o));
     let rows = entries(&json);
     let waits: Vec<&str> = rows.iter().map(|e| e["wait"].as_str().unwrap()).collect();
-    assert_eq!(waits, ["none", "spin-then-block:20", "block"]);
+    assert_eq!(
+        waits,
+        ["none", "spin-then-block:20", "block", "block, pinned"]
+    );
     for e in &rows {
         // 0.5 s of 0.5 ms steps.
         assert_eq!(e["latency"]["samples"], 1000, "{e}");
@@ -104,6 +107,10 @@ fn a_short_lockstep_reports_each_wait_and_in_process() {
     }
     assert_eq!(rows[0]["processes"], 1);
     assert_eq!(rows[1]["processes"], 3);
+    assert_eq!(
+        (rows[3]["processes"].as_u64(), rows[3]["cores"].as_u64()),
+        (Some(3), Some(1))
+    );
 }
 
 #[test]

@@ -707,3 +707,38 @@ fn compare_runs_every_controller_and_writes_table_csv_and_figures() {
         assert!(out.join("3dof_16ms/figures").join(f).exists(), "{f}");
     }
 }
+
+#[test]
+fn run_refuses_a_core_it_may_not_use_and_out_of_range_durations() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = short_scenario(dir.path(), 0.1);
+    let out = dir.path().join("out");
+    let s = scenario.to_str().unwrap();
+    let o = out.to_str().unwrap();
+    for (extra, says) in [
+        (
+            &["--pin", "4096"][..],
+            "--pin 4096: not a core this process may run on",
+        ),
+        (
+            &["--peer-timeout", "1e20"],
+            "--peer-timeout must be a number of seconds",
+        ),
+        (&["--pace", "1e-9"], "--pace must be a rate from 0.001"),
+    ] {
+        let mut args = vec!["run", s, "--out", o];
+        args.extend(extra);
+        let err = assert_clean_failure(&supervisor(&args));
+        assert!(err.contains(says), "{extra:?}: {err}");
+    }
+    let err = assert_clean_failure(&supervisor(&["monitor", "--wait-for", "1e20"]));
+    assert!(
+        err.contains("--wait-for must be a number of seconds"),
+        "{err}"
+    );
+    let err = assert_clean_failure(&supervisor(&["monitor", "--period", "0"]));
+    assert!(
+        err.contains("--period must be a number of seconds from 0.01"),
+        "{err}"
+    );
+}

@@ -17,10 +17,20 @@ fn three_processes_give_the_in_process_bytes_whatever_the_timing() {
     let o = run(&s, &reference, &["--in-process"]);
     assert!(o.status.success(), "{}", stderr(&o));
 
-    // Every wait strategy but spin (three spinners on two cores would take minutes), twice.
-    for (n, wait) in ["block", "spin-then-block:20", "block"].iter().enumerate() {
+    // Every wait strategy but spin (three spinners on two cores would take minutes), twice,
+    // and all three processes pinned to one core.
+    for (n, args) in [
+        &["--wait", "block"][..],
+        &["--wait", "spin-then-block:20"],
+        &["--wait", "block"],
+        &["--pin", "0"],
+    ]
+    .iter()
+    .enumerate()
+    {
+        let wait = args.join(" ");
         let out = dir.path().join(format!("multi_{n}"));
-        let o = run(&s, &out, &["--wait", wait]);
+        let o = run(&s, &out, args);
         assert!(o.status.success(), "{wait}: {}", stderr(&o));
         same_files(&reference, &out);
     }

@@ -2,6 +2,7 @@
 //! exchange zero-copy samples with the supervisor over iceoryx2 in a deterministic lock-step
 //! handshake (docs/lockstep.md has the sequence diagram).
 
+pub mod affinity;
 pub mod channel;
 pub mod monitor;
 pub mod multi;

@@ -1,0 +1,88 @@
+//! Pinning a run to one CPU core: the supervisor pins itself before it starts the plant and
+//! the controller, which inherit the pin.
+//!
+//! Why: the lock-step hands the turn from process to process, never computing in two at once.
+//! On a virtual machine waking a sleeping vCPU is slow (about 30 µs here, `supervisor bench`),
+//! while handing the core to the next process on the same core is a few µs; three blocking
+//! processes on one core then step 2.7 times faster than spread over two (README, Benchmarks),
+//! and the other core stays free for a monitor or anything else. On bare metal with cheap
+//! wake-ups, spinning on separate cores may be faster: measure with `supervisor bench`.
+//!
+//! [`Pin`] restores the previous set of cores when dropped.
+
+/// Why a pin failed.
+#[derive(Debug, thiserror::Error)]
+pub enum PinError {
+    /// Not a core this process may run on.
+    #[error("--pin {cpu}: not a core this process may run on (it may use {allowed})")]
+    NoSuchCore {
+        /// The core asked for.
+        cpu: usize,
+        /// The cores it may use, e.g. "0, 1".
+        allowed: String,
+    },
+    /// The operating system refused.
+    #[error("--pin {cpu}: cannot pin to it: {source}")]
+    Refused {
+        /// The core asked for.
+        cpu: usize,
+        /// Why.
+        source: std::io::Error,
+    },
+}
+
+/// The process pinned to one core until dropped.
+pub struct Pin {
+    previous: libc::cpu_set_t,
+}
+
+impl std::fmt::Debug for Pin {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Pin").finish_non_exhaustive()
+    }
+}
+
+/// Pins this process (and the children it starts from now on) to `cpu`, one of the cores it
+/// may run on now.
+pub fn pin_to(cpu: usize) -> Result<Pin, PinError> {
+    let size = std::mem::size_of::<libc::cpu_set_t>();
+    let max = 8 * size;
+    let refused = |cpu| PinError::Refused {
+        cpu,
+        source: std::io::Error::last_os_error(),
+    };
+    // SAFETY: cpu_set_t is plain data; zeroed is the empty set. The calls read and write only
+    // the set passed with its own size, for this process (pid 0); CPU_SET and CPU_ISSET are
+    // given indices below the set's size.
+    unsafe {
+        let mut previous: libc::cpu_set_t = std::mem::zeroed();
+        if libc::sched_getaffinity(0, size, &mut previous) != 0 {
+            return Err(refused(cpu));
+        }
+        if cpu >= max || !libc::CPU_ISSET(cpu, &previous) {
+            let allowed: Vec<String> = (0..max)
+                .filter(|&c| libc::CPU_ISSET(c, &previous))
+                .map(|c| c.to_string())
+                .collect();
+            return Err(PinError::NoSuchCore {
+                cpu,
+                allowed: allowed.join(", "),
+            });
+        }
+        let mut one: libc::cpu_set_t = std::mem::zeroed();
+        libc::CPU_SET(cpu, &mut one);
+        if libc::sched_setaffinity(0, size, &one) != 0 {
+            return Err(refused(cpu));
+        }
+        Ok(Pin { previous })
+    }
+}
+
+impl Drop for Pin {
+    fn drop(&mut self) {
+        // SAFETY: as in `pin_to`; restoring a set the kernel gave us.
+        unsafe {
+            libc::sched_setaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), &self.previous);
+        }
+    }
+}
