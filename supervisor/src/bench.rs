@@ -353,8 +353,19 @@ pub fn run(o: &BenchOptions, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
                 scenario.steps,
                 wait.map_or_else(|| "in-process".into(), |w| w.name())
             ));
-            entries.push(lockstep(o, scenario, wait)?);
+            entries.push(lockstep(o, scenario, wait, false)?);
         }
+        // A monitor attached for the whole run: what it costs the loop.
+        progress(&format!(
+            "lock-step {} ({} steps), spin-then-block:20, with a CSV monitor attached",
+            scenario.name, scenario.steps
+        ));
+        entries.push(lockstep(
+            o,
+            scenario,
+            Some(WaitStrategy::SpinThenBlock(Duration::from_micros(20))),
+            true,
+        )?);
         // All three processes on one core, blocking: the hand-off stays on the core.
         progress(&format!(
             "lock-step {} ({} steps), block, pinned to core 0",
@@ -362,7 +373,7 @@ pub fn run(o: &BenchOptions, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
         ));
         match crate::runtime::affinity::pin_to(0) {
             Ok(pin) => {
-                let mut entry = lockstep(o, scenario, Some(WaitStrategy::Block))?;
+                let mut entry = lockstep(o, scenario, Some(WaitStrategy::Block), false)?;
                 drop(pin);
                 entry.wait = "block, pinned".into();
                 entry.cores = 1;
@@ -663,16 +674,43 @@ fn socket_round_trips(o: &BenchOptions) -> Result<Entry, BenchError> {
     ))
 }
 
-/// One lock-step run: three processes with `wait`, or in-process with `None`.
+/// One lock-step run: three processes with `wait`, or in-process with `None`; with its monitor
+/// service published as every `supervisor run` does, and with `monitored` a CSV monitor
+/// process attached to it for the whole run.
 fn lockstep(
     o: &BenchOptions,
     scenario: &Scenario,
     wait: Option<WaitStrategy>,
+    monitored: bool,
 ) -> Result<Entry, BenchError> {
     let dir = TempDir::new()?;
     let name = wait.map_or_else(|| "none".to_string(), |w| w.name());
+    let mut publisher = crate::runtime::monitor::MonitorPublisher::open(scenario, &dir.0).ok();
+    let observer: &mut dyn run::Observer = match &mut publisher {
+        Some(p) => p,
+        None => &mut (),
+    };
+    let monitor = if monitored {
+        let child = Command::new(&o.program)
+            .arg("monitor")
+            .arg("--out")
+            .arg(&dir.0)
+            .arg("--csv")
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .map_err(|source| BenchError::Spawn {
+                program: o.program.display().to_string(),
+                source,
+            })?;
+        Some(Echo { child })
+    } else {
+        None
+    };
     let report = match wait {
-        None => run::run(scenario, &dir.0),
+        None => run::InProcess::new(scenario)
+            .and_then(|mut s| run::run_observed(scenario, &dir.0, &mut s, None, observer)),
         Some(wait) => {
             let options = MultiOptions {
                 wait,
@@ -680,13 +718,17 @@ fn lockstep(
                 program: o.program.clone(),
                 pace: None,
             };
-            run::run_multi(scenario, &dir.0, &options, &mut ())
+            run::run_multi(scenario, &dir.0, &options, observer)
         }
     }
     .map_err(|source| BenchError::Run {
         wait: wait.map_or_else(|| "in-process".to_string(), |w| w.name()),
         source: Box::new(source),
     })?;
+    // The monitor leaves at the run's end sample; a monitor that never attached is killed.
+    if let Some(m) = monitor {
+        m.finish();
+    }
     let t = &report.timing;
     Ok(Entry {
         transport: if wait.is_some() {
@@ -694,9 +736,13 @@ fn lockstep(
         } else {
             "in-process".into()
         },
-        wait: name,
+        wait: if monitored {
+            format!("{name}, monitored")
+        } else {
+            name
+        },
         unit: "step".into(),
-        processes: if wait.is_some() { 3 } else { 1 },
+        processes: if wait.is_some() { 3 } else { 1 } + u32::from(monitored),
         cores: cores(),
         latency: t.step_latency,
         per_second: t.steps_per_second,

@@ -97,7 +97,13 @@ fn a_short_lockstep_reports_each_wait_and_in_process() {
     let waits: Vec<&str> = rows.iter().map(|e| e["wait"].as_str().unwrap()).collect();
     assert_eq!(
         waits,
-        ["none", "spin-then-block:20", "block", "block, pinned"]
+        [
+            "none",
+            "spin-then-block:20",
+            "block",
+            "spin-then-block:20, monitored",
+            "block, pinned"
+        ]
     );
     for e in &rows {
         // 0.5 s of 0.5 ms steps.
@@ -107,8 +113,10 @@ fn a_short_lockstep_reports_each_wait_and_in_process() {
     }
     assert_eq!(rows[0]["processes"], 1);
     assert_eq!(rows[1]["processes"], 3);
+    // The monitored run counts the monitor's process; the pinned one runs on one core.
+    assert_eq!(rows[3]["processes"], 4);
     assert_eq!(
-        (rows[3]["processes"].as_u64(), rows[3]["cores"].as_u64()),
+        (rows[4]["processes"].as_u64(), rows[4]["cores"].as_u64()),
         (Some(3), Some(1))
     );
 }
