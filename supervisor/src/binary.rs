@@ -103,7 +103,8 @@ fn config() -> bincode::config::Configuration {
 
 /// Writes `trace.bin` record by record.
 pub struct BinaryWriter {
-    w: BufWriter<File>,
+    /// `None`: a run that keeps no binary trace (a batch of studies).
+    w: Option<BufWriter<File>>,
     path: PathBuf,
 }
 
@@ -123,15 +124,37 @@ impl BinaryWriter {
             source,
         })?;
         let mut w = Self {
-            w: BufWriter::new(file),
+            w: Some(BufWriter::new(file)),
             path: path.to_path_buf(),
         };
         w.encode(header)?;
         Ok(w)
     }
 
+    /// A writer that writes nothing, for a run that keeps no binary trace; an older
+    /// `trace.bin` at `path` (of another run) is removed so that it cannot be mistaken for
+    /// this one's.
+    pub fn none(path: &Path) -> Result<Self, BinaryError> {
+        match std::fs::remove_file(path) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                return Err(BinaryError::Io {
+                    path: path.display().to_string(),
+                    source: e,
+                });
+            }
+            _ => {}
+        }
+        Ok(Self {
+            w: None,
+            path: path.to_path_buf(),
+        })
+    }
+
     fn encode<T: Serialize>(&mut self, v: &T) -> Result<(), BinaryError> {
-        bincode::serde::encode_into_std_write(v, &mut self.w, config())
+        let Some(w) = &mut self.w else {
+            return Ok(());
+        };
+        bincode::serde::encode_into_std_write(v, w, config())
             .map(|_| ())
             .map_err(|e| BinaryError::Encode {
                 path: self.path.display().to_string(),
@@ -146,7 +169,10 @@ impl BinaryWriter {
 
     /// Flushes and closes the file.
     pub fn finish(mut self) -> Result<(), BinaryError> {
-        self.w.flush().map_err(|source| BinaryError::Io {
+        let Some(w) = &mut self.w else {
+            return Ok(());
+        };
+        w.flush().map_err(|source| BinaryError::Io {
             path: self.path.display().to_string(),
             source,
         })

@@ -48,6 +48,9 @@ pub enum Command {
     Run(RunArgs),
     /// Run every controller (and comparator) over scenarios and print a Markdown outcome table.
     Compare(CompareArgs),
+    /// Every table and figure of the README's Results section, regenerated into one directory
+    /// with a results.md.
+    Results(ResultsArgs),
     /// Sensitivity studies (Appendix B): plant mass off, noise on the controller's model, and
     /// sensor or actuator dead time; a Markdown table of the outcomes.
     Sensitivity(SensitivityArgs),
@@ -130,6 +133,23 @@ pub struct ReplayArgs {
     /// Rerun the scenario in-process and compare every step, bit for bit.
     #[arg(long)]
     pub check: bool,
+}
+
+/// Arguments of `supervisor results`.
+#[derive(Debug, Args)]
+pub struct ResultsArgs {
+    /// Output directory (compare/, appendix_b/, dead_time/ and results.md in it).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// The directory of the thesis cases [default: ./scenarios, or the source tree's].
+    #[arg(long)]
+    pub scenario_dir: Option<PathBuf>,
+    /// Only these cases (names, comma-separated), in each part that has them.
+    #[arg(long, value_delimiter = ',')]
+    pub cases: Vec<String>,
+    /// The dead times of the delay study [s], comma-separated [default: 1, 2, 5, 10, 20, 50 ms].
+    #[arg(long, value_delimiter = ',')]
+    pub dead_times: Vec<f64>,
 }
 
 /// Arguments of `supervisor sensitivity`.
@@ -315,6 +335,9 @@ pub enum CliError {
     /// A comparison failed.
     #[error(transparent)]
     Compare(#[from] Box<crate::compare::CompareError>),
+    /// The results could not be made.
+    #[error("results: {0}")]
+    Results(#[from] Box<crate::results::ResultsError>),
     /// A sensitivity study failed.
     #[error("sensitivity: {0}")]
     Sensitivity(#[from] Box<crate::sensitivity::SensitivityError>),
@@ -357,6 +380,23 @@ pub fn execute(cli: Cli, stdout: &mut dyn Write) -> Result<(), CliError> {
         }
         Command::Monitor(args) => monitor(args, stdout),
         Command::Plot(args) => plot(args, stdout),
+        Command::Results(args) => {
+            let dir = args
+                .scenario_dir
+                .clone()
+                .unwrap_or_else(crate::results::scenario_dir);
+            let mut parts = crate::results::Parts::thesis(&dir);
+            if !args.cases.is_empty() {
+                parts = parts.only(&args.cases);
+            }
+            if !args.dead_times.is_empty() {
+                parts.dead_times = args.dead_times;
+            }
+            let file = crate::results::results(&parts, &args.out, &mut |line| eprintln!("{line}"))
+                .map_err(Box::new)?;
+            let _ = writeln!(stdout, "{}", file.display());
+            Ok(())
+        }
         Command::Sensitivity(args) => {
             let controllers = args
                 .controllers

@@ -31,6 +31,14 @@ pub enum CompareError {
     /// A figure could not be drawn.
     #[error(transparent)]
     Plot(#[from] crate::plot::PlotError),
+    /// The output directory could not be created.
+    #[error("{dir}: cannot create the output directory: {source}")]
+    OutputDir {
+        /// The directory.
+        dir: String,
+        /// Why.
+        source: std::io::Error,
+    },
     /// The table could not be written.
     #[error("cannot write the table: {0}")]
     Write(#[from] std::io::Error),
@@ -97,6 +105,10 @@ pub fn compare(
     out: &Path,
     w: &mut dyn Write,
 ) -> Result<Vec<Row>, CompareError> {
+    std::fs::create_dir_all(out).map_err(|source| CompareError::OutputDir {
+        dir: out.display().to_string(),
+        source,
+    })?;
     let mut rows = Vec::new();
     writeln!(
         w,
@@ -108,7 +120,7 @@ pub fn compare(
         for kind in ControllerKind::ALL {
             let s = base.clone().with_controller(kind).map_err(Box::new)?;
             let dir = out.join(&s.name).join(kind.name());
-            let report = run::run(&s, &dir).map_err(|source| CompareError::Run {
+            let report = run::run_without_binary(&s, &dir).map_err(|source| CompareError::Run {
                 controller: kind.name(),
                 source: Box::new(source),
             })?;

@@ -14,7 +14,8 @@
 //! - [`record`], [`binary`], [`replay`]: `trace.csv`, `summary.json`, `timing.json`,
 //!   `trace.bin`, and turning a binary trace back into CSV or checking it against a rerun.
 //! - [`summary`]: the scalar results of a run that a vehicle engineer looks at first.
-//! - [`compare`], [`sensitivity`]: every controller over scenarios; Appendix B's studies.
+//! - [`compare`], [`sensitivity`], [`results`]: every controller over scenarios; Appendix B's
+//!   studies; the README's whole Results section in one command.
 //! - [`plot`]: the thesis' figures as SVG.
 //! - [`latency`], [`bench`]: latency histograms, and the transport benchmarks.
 //! - [`tire_curve`]: pure-slip magic-formula curves, as CSV.
@@ -43,6 +44,7 @@ pub mod plot;
 pub mod profile;
 pub mod record;
 pub mod replay;
+pub mod results;
 pub mod rng;
 pub mod run;
 pub mod runtime;

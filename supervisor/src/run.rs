@@ -321,6 +321,25 @@ pub fn run_observed(
     pace: Option<f64>,
     observer: &mut dyn Observer,
 ) -> Result<RunReport, RunError> {
+    run_recorded(scenario, out_dir, stepper, pace, observer, true)
+}
+
+/// [`run`] without `trace.bin`: for batches of runs (`compare`, `sensitivity`, `results`),
+/// whose binary traces would take 18 MB a 10 s case and which replay does not need.
+pub fn run_without_binary(scenario: &Scenario, out_dir: &Path) -> Result<RunReport, RunError> {
+    let mut stepper = InProcess::new(scenario)?;
+    run_recorded(scenario, out_dir, &mut stepper, None, &mut (), false)
+}
+
+/// The run loop; `binary` says whether to write `trace.bin`.
+fn run_recorded(
+    scenario: &Scenario,
+    out_dir: &Path,
+    stepper: &mut dyn Stepper,
+    pace: Option<f64>,
+    observer: &mut dyn Observer,
+    binary: bool,
+) -> Result<RunReport, RunError> {
     let file = scenario.file.display().to_string();
     let spec = &scenario.closed_loop;
     let ratio = scenario.control_ratio();
@@ -343,8 +362,13 @@ pub fn run_observed(
         steps: scenario.steps,
         modified: scenario.modified.clone(),
     };
-    let mut binary = BinaryWriter::create(&out_dir.join(BINARY_FILE), &header)
-        .map_err(|e| RunError::Binary(Box::new(e)))?;
+    let binary_path = out_dir.join(BINARY_FILE);
+    let mut binary = if binary {
+        BinaryWriter::create(&binary_path, &header)
+    } else {
+        BinaryWriter::none(&binary_path)
+    }
+    .map_err(|e| RunError::Binary(Box::new(e)))?;
 
     let mut latency = crate::latency::LatencyHistogram::new();
     let mut started = Instant::now();

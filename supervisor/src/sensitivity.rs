@@ -96,6 +96,14 @@ pub enum SensitivityError {
         /// What went wrong.
         source: Box<RunError>,
     },
+    /// The output directory could not be created.
+    #[error("{dir}: cannot create the output directory: {source}")]
+    OutputDir {
+        /// The directory.
+        dir: String,
+        /// Why.
+        source: std::io::Error,
+    },
     /// The table could not be written.
     #[error("cannot write the table: {0}")]
     Write(#[from] std::io::Error),
@@ -237,6 +245,10 @@ pub fn sensitivity(
             studies.noise
         )));
     }
+    std::fs::create_dir_all(out).map_err(|source| SensitivityError::OutputDir {
+        dir: out.display().to_string(),
+        source,
+    })?;
     writeln!(
         w,
         "| scenario | controller | study | spun | max abs beta (deg) | yaw-rate RMS error (rad/s) | max lateral deviation (m) | final speed (m/s) |"
@@ -249,12 +261,13 @@ pub fn sensitivity(
             let s = base.clone().with_controller(kind).map_err(Box::new)?;
             for (study, v) in variants(&s, studies)? {
                 let dir = out.join(&s.name).join(kind.name()).join(&study);
-                let report = run::run(&v, &dir).map_err(|source| SensitivityError::Run {
-                    scenario: s.name.clone(),
-                    controller: kind.name(),
-                    study: study.clone(),
-                    source: Box::new(source),
-                })?;
+                let report =
+                    run::run_without_binary(&v, &dir).map_err(|source| SensitivityError::Run {
+                        scenario: s.name.clone(),
+                        controller: kind.name(),
+                        study: study.clone(),
+                        source: Box::new(source),
+                    })?;
                 let m = &report.summary;
                 let row = Row {
                     scenario: s.name.clone(),

@@ -621,17 +621,9 @@ fn sensitivity_runs_each_study_and_refuses_bad_settings() {
          max_lateral_deviation_m,final_speed"
     );
     assert_eq!(lines.count(), studies.len());
-    // A study changed the scenario in memory: its recording cannot be replayed from the file,
-    // and replay says so instead of writing other numbers; the nominal run replays.
-    let bin = out.join("3dof_16ms/adaptive/sensor_2ms/trace.bin");
-    let err = assert_clean_failure(&supervisor(&["replay", bin.to_str().unwrap(), "--check"]));
-    assert!(
-        err.contains("changed in memory") && err.contains("sensor_2ms"),
-        "{err}"
-    );
-    let nominal = out.join("3dof_16ms/adaptive/nominal/trace.bin");
-    let o = supervisor(&["replay", nominal.to_str().unwrap(), "--check"]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    // A batch keeps no binary traces (18 MB a 10 s case; a study's could not be replayed from
+    // its file anyway).
+    assert!(!out.join("3dof_16ms/adaptive/sensor_2ms/trace.bin").exists());
 
     for (args, says) in [
         (vec!["--noise", "1.5"], "noise must be from 0 to 0.9"),
@@ -741,4 +733,41 @@ fn run_refuses_a_core_it_may_not_use_and_out_of_range_durations() {
         err.contains("--period must be a number of seconds from 0.01"),
         "{err}"
     );
+}
+
+#[test]
+fn results_regenerates_the_tables_and_figures_into_one_directory() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("results");
+    let o = supervisor(&[
+        "results",
+        "--out",
+        out.to_str().unwrap(),
+        "--scenario-dir",
+        repo().join("scenarios").to_str().unwrap(),
+        "--cases",
+        "3dof_20ms",
+        "--dead-times",
+        "0.002",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        stdout(&o).trim(),
+        out.join("results.md").display().to_string()
+    );
+    let md = std::fs::read_to_string(out.join("results.md")).unwrap();
+    for heading in [
+        "## Every controller over the cases",
+        "## Appendix B: a wrong model",
+        "## Dead time",
+    ] {
+        assert!(md.contains(heading), "{heading}");
+    }
+    // Six controllers compared; the dead-time study's adaptive runs with and without the delay
+    // told to the law, and the baseline's.
+    assert_eq!(md.matches("| 3dof_20ms | ").count(), 6 + (1 + 4) + (1 + 2));
+    assert!(md.contains("| 3dof_20ms | adaptive | sensor_2ms_aware | "));
+    assert!(md.contains("![3dof_20ms: yaw rate](compare/3dof_20ms/figures/yaw_rate.svg)"));
+    assert!(out.join("compare/3dof_20ms/figures/yaw_rate.svg").exists());
+    assert!(out.join("dead_time/sensitivity.csv").exists());
 }

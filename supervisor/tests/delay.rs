@@ -118,3 +118,19 @@ fn a_delay_the_step_cannot_express_is_an_error_naming_the_field() {
         );
     }
 }
+
+#[test]
+fn a_recording_of_a_scenario_changed_in_memory_is_not_replayed() {
+    // with_delay changes the scenario after it was read: replaying from the file would rebuild
+    // another run, so replay refuses, saying why; the file's own run replays.
+    let out = tempfile::tempdir().unwrap();
+    let changed = lane_change("").with_delay(0.002, 0.0).unwrap();
+    run::run(&changed, out.path()).unwrap();
+    let err = supervisor::replay::check(&out.path().join("trace.bin"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("changed in memory") && err.contains("delay set"),
+        "{err}"
+    );
+}
