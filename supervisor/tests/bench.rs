@@ -8,7 +8,7 @@ use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
 mod common;
-use common::{scenario, stderr};
+use common::{child_pid, scenario, stderr};
 
 fn bench(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_supervisor"))
@@ -137,30 +137,6 @@ fn bad_input_is_refused_with_a_message() {
     let o = bench(&["--peer-timeout", "0", "--skip-lockstep"]);
     assert!(!o.status.success());
     assert!(stderr(&o).contains("--peer-timeout"), "{}", stderr(&o));
-}
-
-/// The pid of a child of `parent` whose command line contains `role`.
-fn child_pid(parent: u32, role: &str) -> Option<u32> {
-    for entry in std::fs::read_dir("/proc").ok()? {
-        let Ok(pid) = entry.ok()?.file_name().to_string_lossy().parse::<u32>() else {
-            continue;
-        };
-        let Ok(stat) = std::fs::read_to_string(format!("/proc/{pid}/stat")) else {
-            continue;
-        };
-        // Field 4 of /proc/<pid>/stat, after the parenthesised command name, is the parent pid.
-        let after = stat.rsplit(')').next().unwrap_or("");
-        let ppid: u32 = after
-            .split_whitespace()
-            .nth(1)
-            .and_then(|p| p.parse().ok())
-            .unwrap_or(0);
-        let cmdline = std::fs::read_to_string(format!("/proc/{pid}/cmdline")).unwrap_or_default();
-        if ppid == parent && cmdline.contains(role) {
-            return Some(pid);
-        }
-    }
-    None
 }
 
 /// Running, not gone and not a zombie.

@@ -66,31 +66,6 @@ fn three_processes_give_the_in_process_bytes_whatever_the_timing() {
     same_files(&reference, &out);
 }
 
-/// The pids of the children of `parent` whose command line contains `role`.
-fn child_pid(parent: u32, role: &str) -> Option<u32> {
-    for entry in std::fs::read_dir("/proc").ok()? {
-        let entry = entry.ok()?;
-        let Ok(pid) = entry.file_name().to_string_lossy().parse::<u32>() else {
-            continue;
-        };
-        let Ok(stat) = std::fs::read_to_string(format!("/proc/{pid}/stat")) else {
-            continue;
-        };
-        // Field 4 of /proc/<pid>/stat, after the parenthesised command name, is the parent pid.
-        let after = stat.rsplit(')').next().unwrap_or("");
-        let ppid: u32 = after
-            .split_whitespace()
-            .nth(1)
-            .and_then(|p| p.parse().ok())
-            .unwrap_or(0);
-        let cmdline = std::fs::read_to_string(format!("/proc/{pid}/cmdline")).unwrap_or_default();
-        if ppid == parent && cmdline.contains(role) {
-            return Some(pid);
-        }
-    }
-    None
-}
-
 /// Starts a long run and waits until both children are up and stepping.
 fn start_long(dir: &Path, name: &str, extra: &[&str]) -> (Child, PathBuf, u32, u32) {
     let s = scenario(dir, "14dof_20ms", 10.0);

@@ -7,16 +7,7 @@ use supervisor::run;
 use supervisor::scenario::Scenario;
 use supervisor::summary::Summary;
 
-const CASES: [&str; 8] = [
-    "3dof_16ms",
-    "3dof_20ms",
-    "3dof_20ms_rear_right_traction_loss",
-    "3dof_20ms_right_grip_loss",
-    "14dof_13ms",
-    "14dof_20ms",
-    "14dof_20ms_right_grip_loss",
-    "14dof_20ms_combined_fault",
-];
+use supervisor::results::THESIS_CASES as CASES;
 
 fn scenario(name: &str) -> Scenario {
     let path =

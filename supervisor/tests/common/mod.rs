@@ -82,3 +82,28 @@ pub fn wait_exit(mut child: Child, limit: Duration) -> (Output, Duration) {
     }
     (child.wait_with_output().unwrap(), start.elapsed())
 }
+
+/// The pid of a child of `parent` whose command line contains `role`.
+pub fn child_pid(parent: u32, role: &str) -> Option<u32> {
+    for entry in std::fs::read_dir("/proc").ok()? {
+        let entry = entry.ok()?;
+        let Ok(pid) = entry.file_name().to_string_lossy().parse::<u32>() else {
+            continue;
+        };
+        let Ok(stat) = std::fs::read_to_string(format!("/proc/{pid}/stat")) else {
+            continue;
+        };
+        // Field 4 of /proc/<pid>/stat, after the parenthesised command name, is the parent pid.
+        let after = stat.rsplit(')').next().unwrap_or("");
+        let ppid: u32 = after
+            .split_whitespace()
+            .nth(1)
+            .and_then(|p| p.parse().ok())
+            .unwrap_or(0);
+        let cmdline = std::fs::read_to_string(format!("/proc/{pid}/cmdline")).unwrap_or_default();
+        if ppid == parent && cmdline.contains(role) {
+            return Some(pid);
+        }
+    }
+    None
+}
