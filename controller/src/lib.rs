@@ -30,7 +30,9 @@ pub mod pi;
 pub mod projection;
 pub mod virtual_control;
 
+#[cfg(feature = "iceoryx2")]
 use iceoryx2_bb_derive_macros::ZeroCopySend;
+#[cfg(feature = "iceoryx2")]
 use iceoryx2_bb_elementary_traits::zero_copy_send::ZeroCopySend;
 use plant::{PlantInput, SensorMeasurement};
 use serde::{Deserialize, Serialize};
@@ -41,8 +43,8 @@ pub use model::{Chapter, ControllerModel};
 
 /// What the driver asks for at one step.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize)]
-#[type_name("vdyn::controller::DriverRequest@1")]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "iceoryx2", derive(ZeroCopySend), type_name("vdyn::controller::DriverRequest@1"))]
 pub struct DriverRequest {
     /// δ_in: road-wheel angle of the front wheels the driver steers [rad].
     pub front_steer: f64,
@@ -55,8 +57,8 @@ pub struct DriverRequest {
 
 /// What a controller reports about its last step, for recording (fixed-size).
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize)]
-#[type_name("vdyn::controller::Telemetry@1")]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "iceoryx2", derive(ZeroCopySend), type_name("vdyn::controller::Telemetry@1"))]
 pub struct Telemetry {
     /// r_ref [rad/s].
     pub yaw_rate_ref: f64,

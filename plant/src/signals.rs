@@ -5,11 +5,14 @@
 //! controller may see; [`TruthState`] is the full state with tire forces, for recording only.
 //! Wheel arrays are in the thesis' order: 1 front left, 2 front right, 3 rear left, 4 rear right.
 //!
-//! Each type derives iceoryx2's `ZeroCopySend` (from its small traits crate, so the plant does
-//! not depend on the transport) with an explicit, versioned type name: two programs that see
-//! the type under different paths still agree on it.
+//! With the `iceoryx2` feature (the process runtime turns it on) each type derives iceoryx2's
+//! `ZeroCopySend` (from its small traits crate) with an explicit, versioned type name: two
+//! programs that see the type under different paths still agree on it. Without it the models
+//! build with none of iceoryx2.
 
+#[cfg(feature = "iceoryx2")]
 use iceoryx2_bb_derive_macros::ZeroCopySend;
+#[cfg(feature = "iceoryx2")]
 use iceoryx2_bb_elementary_traits::zero_copy_send::ZeroCopySend;
 use serde::{Deserialize, Serialize};
 
@@ -18,8 +21,8 @@ pub const WHEELS: usize = 4;
 
 /// What the plant is commanded at one step: driver and actuator inputs and the road.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize)]
-#[type_name("vdyn::plant::PlantInput@1")]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "iceoryx2", derive(ZeroCopySend), type_name("vdyn::plant::PlantInput@1"))]
 pub struct PlantInput {
     /// δ_i: road-wheel steering angles, positive to the left [rad].
     pub steer: [f64; WHEELS],
@@ -38,8 +41,8 @@ pub struct PlantInput {
 
 /// What the car's sensors measure (SPEC section 5). The controller sees this and nothing else.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize)]
-#[type_name("vdyn::plant::SensorMeasurement@1")]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "iceoryx2", derive(ZeroCopySend), type_name("vdyn::plant::SensorMeasurement@1"))]
 pub struct SensorMeasurement {
     /// Step index the measurement belongs to.
     pub step: u64,
@@ -131,8 +134,8 @@ pub mod idx {
 /// Forces, slips and accelerations that go with a state: what the model computed on its way to
 /// the derivative.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize)]
-#[type_name("vdyn::plant::TireState@1")]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "iceoryx2", derive(ZeroCopySend), type_name("vdyn::plant::TireState@1"))]
 pub struct TireState {
     /// F_xi: longitudinal tire force in the wheel frame [N].
     pub fx: [f64; WHEELS],
@@ -159,8 +162,8 @@ pub struct TireState {
 /// The full truth of one step, for recording: the state, the tire forces, and the actuator
 /// values that actually acted (after the plant's secret effectiveness factors).
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize)]
-#[type_name("vdyn::plant::TruthState@1")]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "iceoryx2", derive(ZeroCopySend), type_name("vdyn::plant::TruthState@1"))]
 pub struct TruthState {
     /// Step index.
     pub step: u64,
