@@ -255,7 +255,7 @@ pub struct ControllerConfig {
 }
 
 /// A loaded controller file with its vehicle model.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LoadedController {
     /// The file's contents.
     pub config: ControllerConfig,
@@ -281,8 +281,8 @@ pub fn whole_multiple(value: f64, unit: f64) -> Option<u64> {
 
 impl ControllerConfig {
     /// The loop delay of `adaptive.loop_delay` in control periods.
-    pub fn loop_delay_periods(&self) -> usize {
-        (self.adaptive.loop_delay / self.period).round() as usize
+    pub fn loop_delay_periods(&self) -> u64 {
+        (self.adaptive.loop_delay / self.period).round() as u64
     }
 
     /// Reads a controller file and its vehicle model file.

@@ -44,7 +44,11 @@ pub use model::{Chapter, ControllerModel};
 /// What the driver asks for at one step.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(feature = "iceoryx2", derive(ZeroCopySend), type_name("vdyn::controller::DriverRequest@1"))]
+#[cfg_attr(
+    feature = "iceoryx2",
+    derive(ZeroCopySend),
+    type_name("vdyn::controller::DriverRequest@1")
+)]
 pub struct DriverRequest {
     /// δ_in: road-wheel angle of the front wheels the driver steers [rad].
     pub front_steer: f64,
@@ -58,7 +62,11 @@ pub struct DriverRequest {
 /// What a controller reports about its last step, for recording (fixed-size).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(feature = "iceoryx2", derive(ZeroCopySend), type_name("vdyn::controller::Telemetry@1"))]
+#[cfg_attr(
+    feature = "iceoryx2",
+    derive(ZeroCopySend),
+    type_name("vdyn::controller::Telemetry@1")
+)]
 pub struct Telemetry {
     /// r_ref [rad/s].
     pub yaw_rate_ref: f64,
@@ -161,6 +169,9 @@ pub enum ControllerBuildError {
     /// The Lyapunov equation of the adaptive law has no usable solution.
     #[error("adaptive allocation: {0}")]
     Lyapunov(#[from] lyapunov::LyapunovError),
+    /// The loop delay of `adaptive.loop_delay` needs a history longer than memory allows.
+    #[error("adaptive.loop_delay: {0}")]
+    LoopDelay(#[from] delay_line::DelayLineTooLong),
 }
 
 /// Builds the controller of `kind` for a chapter from a loaded controller file.

@@ -22,7 +22,11 @@ pub const WHEELS: usize = 4;
 /// What the plant is commanded at one step: driver and actuator inputs and the road.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(feature = "iceoryx2", derive(ZeroCopySend), type_name("vdyn::plant::PlantInput@1"))]
+#[cfg_attr(
+    feature = "iceoryx2",
+    derive(ZeroCopySend),
+    type_name("vdyn::plant::PlantInput@1")
+)]
 pub struct PlantInput {
     /// δ_i: road-wheel steering angles, positive to the left [rad].
     pub steer: [f64; WHEELS],
@@ -42,7 +46,11 @@ pub struct PlantInput {
 /// What the car's sensors measure (SPEC section 5). The controller sees this and nothing else.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(feature = "iceoryx2", derive(ZeroCopySend), type_name("vdyn::plant::SensorMeasurement@1"))]
+#[cfg_attr(
+    feature = "iceoryx2",
+    derive(ZeroCopySend),
+    type_name("vdyn::plant::SensorMeasurement@1")
+)]
 pub struct SensorMeasurement {
     /// Step index the measurement belongs to.
     pub step: u64,
@@ -135,7 +143,11 @@ pub mod idx {
 /// the derivative.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(feature = "iceoryx2", derive(ZeroCopySend), type_name("vdyn::plant::TireState@1"))]
+#[cfg_attr(
+    feature = "iceoryx2",
+    derive(ZeroCopySend),
+    type_name("vdyn::plant::TireState@1")
+)]
 pub struct TireState {
     /// F_xi: longitudinal tire force in the wheel frame [N].
     pub fx: [f64; WHEELS],
@@ -163,7 +175,11 @@ pub struct TireState {
 /// values that actually acted (after the plant's secret effectiveness factors).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(feature = "iceoryx2", derive(ZeroCopySend), type_name("vdyn::plant::TruthState@1"))]
+#[cfg_attr(
+    feature = "iceoryx2",
+    derive(ZeroCopySend),
+    type_name("vdyn::plant::TruthState@1")
+)]
 pub struct TruthState {
     /// Step index.
     pub step: u64,

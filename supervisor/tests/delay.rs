@@ -1,9 +1,9 @@
 //! Simulated sensor and actuator delays: exactly n plant steps of dead time, the same bits in
 //! one process or three, and clear errors for a delay the plant step cannot express.
 
+use simulation::run;
+use simulation::scenario::Scenario;
 use std::path::{Path, PathBuf};
-use supervisor::run;
-use supervisor::scenario::Scenario;
 
 fn repo() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
@@ -126,7 +126,7 @@ fn a_recording_of_a_scenario_changed_in_memory_is_not_replayed() {
     let out = tempfile::tempdir().unwrap();
     let changed = lane_change("").with_delay(0.002, 0.0).unwrap();
     run::run(&changed, out.path()).unwrap();
-    let err = supervisor::replay::check(&out.path().join("trace.bin"))
+    let err = simulation::replay::check(&out.path().join("trace.bin"))
         .unwrap_err()
         .to_string();
     assert!(

@@ -2,9 +2,9 @@
 //! one polyline per series, the same bytes twice, the optional figures only when their columns
 //! say something, and errors that name the file (and the column) for bad traces.
 
+use simulation::{run, scenario::Scenario};
 use std::path::{Path, PathBuf};
-use supervisor::plot::{COLUMNS, MAX_POINTS, PlotError, Run, plot_runs};
-use supervisor::{run, scenario::Scenario};
+use supervisor::tools::plot::{COLUMNS, MAX_POINTS, PlotError, Run, plot_runs};
 
 /// A short closed-loop run (3-DOF, 1 s of a sine steer at 20 m/s) with `controller`, written
 /// into `out`.

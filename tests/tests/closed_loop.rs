@@ -3,11 +3,11 @@
 //! README's results section records which reproduce).
 
 use controller::ControllerKind;
-use supervisor::run;
-use supervisor::scenario::Scenario;
-use supervisor::summary::Summary;
+use simulation::record::summary::Summary;
+use simulation::run;
+use simulation::scenario::Scenario;
 
-use supervisor::results::THESIS_CASES as CASES;
+use supervisor::tools::results::THESIS_CASES as CASES;
 
 fn scenario(name: &str) -> Scenario {
     let path =
@@ -205,7 +205,8 @@ fn dead_time_in_the_loop_costs_the_adaptive_allocation_tracking_but_not_stabilit
 
 #[test]
 fn appendix_b_the_adaptive_allocation_stays_stable_with_a_wrong_mass_or_noisy_parameters() {
-    use supervisor::sensitivity::{Studies, sensitivity};
+    use supervisor::tools::runner::Runner;
+    use supervisor::tools::sensitivity::{Studies, sensitivity};
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios");
     let cases = [
         root.join("3dof_20ms_right_grip_loss.toml"),
@@ -217,7 +218,7 @@ fn appendix_b_the_adaptive_allocation_stays_stable_with_a_wrong_mass_or_noisy_pa
         ..Studies::default()
     };
     let mut table = Vec::new();
-    let rows = sensitivity(&cases, out.path(), &studies, &mut table).unwrap();
+    let rows = sensitivity(&cases, out.path(), &studies, &Runner::InProcess, &mut table).unwrap();
     println!("{}", String::from_utf8(table).unwrap());
     // Nominal, two masses, five noise samples, for each case.
     assert_eq!(rows.len(), 2 * (1 + 2 + 5));

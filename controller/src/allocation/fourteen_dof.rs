@@ -9,7 +9,6 @@
 
 use super::adaptive::AdaptiveAllocator;
 use crate::config::{ActuatorLimits, ControllerConfig, Group};
-use crate::lyapunov::LyapunovError;
 use crate::model::{Chapter, ControllerModel};
 use crate::virtual_control::VirtualControlLaw;
 use crate::{Controller, DriverRequest, Telemetry};
@@ -138,7 +137,10 @@ pub struct AdaptiveFourteenDof {
 
 impl AdaptiveFourteenDof {
     /// The controller of a controller file with its vehicle model.
-    pub fn new(c: &ControllerConfig, vehicle: &VehicleParams) -> Result<Self, LyapunovError> {
+    pub fn new(
+        c: &ControllerConfig,
+        vehicle: &VehicleParams,
+    ) -> Result<Self, crate::ControllerBuildError> {
         let model = ControllerModel::new(vehicle, Chapter::FourteenDof);
         let b = input_matrix(&model);
         let a = &c.adaptive;
@@ -154,8 +156,9 @@ impl AdaptiveFourteenDof {
             caused: (SVector::zeros(), SVector::zeros()),
             history: crate::DelayLine::new(
                 c.loop_delay_periods(),
-                (SVector::zeros(), SVector::zeros()),
-            ),
+                0,
+                Some((SVector::zeros(), SVector::zeros())),
+            )?,
             last_steer: [0.0; 4],
             telemetry: Telemetry::default(),
         })

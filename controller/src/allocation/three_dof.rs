@@ -4,7 +4,6 @@
 
 use super::adaptive::AdaptiveAllocator;
 use crate::config::{ActuatorLimits, ControllerConfig, Group};
-use crate::lyapunov::LyapunovError;
 use crate::model::{Chapter, ControllerModel};
 use crate::virtual_control::VirtualControlLaw;
 use crate::{Controller, DriverRequest, Telemetry};
@@ -82,7 +81,10 @@ pub struct AdaptiveThreeDof {
 
 impl AdaptiveThreeDof {
     /// The controller of a controller file with its vehicle model.
-    pub fn new(c: &ControllerConfig, vehicle: &VehicleParams) -> Result<Self, LyapunovError> {
+    pub fn new(
+        c: &ControllerConfig,
+        vehicle: &VehicleParams,
+    ) -> Result<Self, crate::ControllerBuildError> {
         let model = ControllerModel::new(vehicle, Chapter::ThreeDof);
         let b = input_matrix(&model);
         let a = &c.adaptive;
@@ -96,8 +98,9 @@ impl AdaptiveThreeDof {
             caused: (SVector::zeros(), SVector::zeros()),
             history: crate::DelayLine::new(
                 c.loop_delay_periods(),
-                (SVector::zeros(), SVector::zeros()),
-            ),
+                0,
+                Some((SVector::zeros(), SVector::zeros())),
+            )?,
             telemetry: Telemetry::default(),
         })
     }

@@ -1,0 +1,370 @@
+//! Typed one-way channels over iceoryx2: a publisher with a notifier on one side, a subscriber
+//! with a listener on the other, both on services of the same name; a receive that waits by
+//! spinning, blocking, or spinning then blocking, and that watches the peers' nodes
+//! ([`crate::liveness`]) so that a dead peer is reported within [`LIVENESS_PERIOD`] instead of
+//! hanging the run.
+
+use crate::liveness::{self, Peer};
+use crate::services::Service;
+use crate::wire::Role;
+use iceoryx2::identifiers::UniqueNodeId;
+use iceoryx2::port::listener::ListenerWaitError;
+use iceoryx2::port::{listener::Listener, notifier::Notifier};
+use iceoryx2::port::{publisher::Publisher, subscriber::Subscriber};
+use iceoryx2::prelude::*;
+use iceoryx2::sample::Sample;
+use iceoryx2::service::port_factory::{event, publish_subscribe};
+use std::fmt::Debug;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+/// The iceoryx2 service flavour: between processes.
+pub type Svc = ipc::Service;
+
+/// How often a waiting receiver checks that its peers are alive.
+pub const LIVENESS_PERIOD: Duration = Duration::from_millis(50);
+
+/// How a receiver waits for the next sample.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum WaitStrategy {
+    /// Poll without pause: the lowest latency, but it burns a core and must not share one.
+    Spin,
+    /// Spin for this long, then block on the event: fast when the peer is on another core,
+    /// without starving it when it is not.
+    SpinThenBlock(Duration),
+    /// Block on the event at once: the kindest to a shared core.
+    #[default]
+    Block,
+}
+
+impl WaitStrategy {
+    /// Parses `spin`, `block` or `spin-then-block[:<µs>]` (20 µs by default).
+    pub fn parse(text: &str) -> Option<Self> {
+        match text {
+            "spin" => Some(Self::Spin),
+            "block" => Some(Self::Block),
+            "spin-then-block" => Some(Self::SpinThenBlock(Duration::from_micros(20))),
+            t => t
+                .strip_prefix("spin-then-block:")
+                .and_then(|us| us.parse::<u64>().ok())
+                .map(|us| Self::SpinThenBlock(Duration::from_micros(us))),
+        }
+    }
+
+    /// The text [`Self::parse`] reads.
+    pub fn name(&self) -> String {
+        match self {
+            Self::Spin => "spin".into(),
+            Self::Block => "block".into(),
+            Self::SpinThenBlock(d) => format!("spin-then-block:{}", d.as_micros()),
+        }
+    }
+}
+
+/// A `--wait` value that names no strategy.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error(
+    "--wait must be block, spin, spin-then-block or spin-then-block:<microseconds>, got \"{0}\""
+)]
+pub struct UnknownWaitStrategy(pub String);
+
+impl std::str::FromStr for WaitStrategy {
+    type Err = UnknownWaitStrategy;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Self::parse(s).ok_or_else(|| UnknownWaitStrategy(s.to_string()))
+    }
+}
+
+/// How a process waits: the strategy, and the flag that ends every wait (the supervisor's
+/// Ctrl-C or `stop`; a child's flag is never set, its supervisor tells it to stop).
+#[derive(Debug, Clone, Default)]
+pub struct Wait {
+    /// Spin, block, or spin then block.
+    pub strategy: WaitStrategy,
+    /// Set: every wait gives up with [`RecvError::Interrupted`].
+    pub stop: Arc<AtomicBool>,
+}
+
+impl Wait {
+    /// `strategy`, never interrupted (a child process's waits).
+    pub fn uninterrupted(strategy: WaitStrategy) -> Self {
+        Self {
+            strategy,
+            stop: Arc::default(),
+        }
+    }
+
+    /// Whether the stop flag is set.
+    pub fn stopped(&self) -> bool {
+        self.stop.load(Ordering::Relaxed)
+    }
+}
+
+/// An iceoryx2 error, as the library reported it.
+pub type IpcError = Box<dyn std::error::Error + Send + Sync>;
+
+/// Why a transport operation failed: which operation, on what, and iceoryx2's own error.
+#[derive(Debug, thiserror::Error)]
+pub enum ChannelError {
+    /// The process's iceoryx2 node could not be created.
+    #[error("cannot create the iceoryx2 node {name}: {source}")]
+    Node {
+        /// The node's name.
+        name: String,
+        /// iceoryx2's reason.
+        source: IpcError,
+    },
+    /// An operation on a service failed.
+    #[error("iceoryx2 service {service}: cannot {operation}: {source}")]
+    Service {
+        /// The service's full name.
+        service: String,
+        /// What was tried ("open the service", "send", "receive"...).
+        operation: &'static str,
+        /// iceoryx2's reason.
+        source: IpcError,
+    },
+}
+
+/// A [`ChannelError::Service`] for `operation` on `service`.
+pub fn service_error<E: std::error::Error + Send + Sync + 'static>(
+    service: &str,
+    operation: &'static str,
+) -> impl FnOnce(E) -> ChannelError {
+    move |e| ChannelError::Service {
+        service: service.to_string(),
+        operation,
+        source: Box::new(e),
+    }
+}
+
+/// Why a receive gave up.
+#[derive(Debug, thiserror::Error)]
+pub enum RecvError {
+    /// A watched peer's process is gone.
+    #[error("the {peer} process {how}")]
+    PeerGone {
+        /// Which peer.
+        peer: Role,
+        /// How it went.
+        how: liveness::Gone,
+    },
+    /// Nothing arrived in time although every peer is alive.
+    #[error("no answer from the {peer} within {timeout_s} s")]
+    Timeout {
+        /// Whose answer was awaited.
+        peer: Role,
+        /// The timeout [s].
+        timeout_s: f64,
+    },
+    /// Ctrl-C.
+    #[error("interrupted")]
+    Interrupted,
+    /// The transport failed.
+    #[error(transparent)]
+    Channel(#[from] ChannelError),
+}
+
+/// The node of this process.
+pub fn node(name: &str) -> Result<Node<Svc>, ChannelError> {
+    set_log_level_from_env_or(LogLevel::Fatal);
+    let fail = |e: IpcError| ChannelError::Node {
+        name: name.to_string(),
+        source: e,
+    };
+    NodeBuilder::new()
+        .name(&NodeName::new(name).map_err(|e| fail(Box::new(e)))?)
+        .config(&Config::default())
+        .signal_handling_mode(SignalHandlingMode::Disabled)
+        .create::<Svc>()
+        .map_err(|e| fail(Box::new(e)))
+}
+
+/// The full name of a run's service.
+pub fn service_name(prefix: &str, name: &str) -> String {
+    format!("{prefix}/{name}")
+}
+
+/// The pub-sub service `<prefix>/<name>` of `T` and the event service of the same name.
+type Services<T> = (
+    publish_subscribe::PortFactory<Svc, T, ()>,
+    event::PortFactory<Svc>,
+);
+
+fn open_services<T: Debug + ZeroCopySend + Copy + 'static>(
+    node: &Node<Svc>,
+    prefix: &str,
+    spec: Service<T>,
+) -> Result<(Services<T>, String), ChannelError> {
+    let full = service_name(prefix, spec.name);
+    let n = ServiceName::new(&full).map_err(service_error(&full, "name the service"))?;
+    let service = node
+        .service_builder(&n)
+        .publish_subscribe::<T>()
+        .max_publishers(2)
+        .max_subscribers(8)
+        .open_or_create()
+        .map_err(service_error(&full, "open the service"))?;
+    let events = node
+        .service_builder(&n)
+        .event()
+        .open_or_create()
+        .map_err(service_error(&full, "open the event service"))?;
+    Ok(((service, events), full))
+}
+
+/// The sending end of a channel.
+pub struct Sender<T: Debug + ZeroCopySend + Copy + 'static> {
+    name: String,
+    service: publish_subscribe::PortFactory<Svc, T, ()>,
+    publisher: Publisher<Svc, T, ()>,
+    notifier: Notifier<Svc>,
+}
+
+impl<T: Debug + ZeroCopySend + Copy + 'static> Sender<T> {
+    /// Opens (or creates) the run's service `spec` under `prefix` and a publisher on it.
+    pub fn open(node: &Node<Svc>, prefix: &str, spec: Service<T>) -> Result<Self, ChannelError> {
+        let ((service, events), name) = open_services::<T>(node, prefix, spec)?;
+        Ok(Self {
+            publisher: service
+                .publisher_builder()
+                .create()
+                .map_err(service_error(&name, "create a publisher"))?,
+            notifier: events
+                .notifier_builder()
+                .create()
+                .map_err(service_error(&name, "create a notifier"))?,
+            service,
+            name,
+        })
+    }
+
+    /// Sends `value` by loan (written once into shared memory) and wakes the receivers.
+    pub fn send(&self, value: T) -> Result<(), ChannelError> {
+        let sample = self
+            .publisher
+            .loan_uninit()
+            .map_err(service_error(&self.name, "loan a sample"))?;
+        sample
+            .write_payload(value)
+            .send()
+            .map_err(service_error(&self.name, "send"))?;
+        self.notifier
+            .notify()
+            .map_err(service_error(&self.name, "notify"))?;
+        Ok(())
+    }
+
+    /// Subscribers connected now.
+    pub fn subscribers(&self) -> usize {
+        self.service.dynamic_config().number_of_subscribers()
+    }
+}
+
+/// The receiving end of a channel.
+pub struct Receiver<T: Debug + ZeroCopySend + Copy + 'static> {
+    name: String,
+    service: publish_subscribe::PortFactory<Svc, T, ()>,
+    subscriber: Subscriber<Svc, T, ()>,
+    listener: Listener<Svc>,
+    _events: event::PortFactory<Svc>,
+}
+
+impl<T: Debug + ZeroCopySend + Copy + 'static> Receiver<T> {
+    /// Opens (or creates) the run's service `spec` under `prefix` and a subscriber on it.
+    pub fn open(node: &Node<Svc>, prefix: &str, spec: Service<T>) -> Result<Self, ChannelError> {
+        let ((service, events), name) = open_services::<T>(node, prefix, spec)?;
+        Ok(Self {
+            subscriber: service
+                .subscriber_builder()
+                .create()
+                .map_err(service_error(&name, "create a subscriber"))?,
+            listener: events
+                .listener_builder()
+                .create()
+                .map_err(service_error(&name, "create a listener"))?,
+            service,
+            _events: events,
+            name,
+        })
+    }
+
+    /// Publishers connected now.
+    pub fn publishers(&self) -> usize {
+        self.service.dynamic_config().number_of_publishers()
+    }
+
+    /// The first publisher on this service (the peer that sends here) as a watched [`Peer`].
+    pub fn publisher(&self, role: Role) -> Option<Peer> {
+        self.publisher_node().map(|node| Peer { role, node })
+    }
+
+    /// The node id of the first publisher on this service (the peer that sends here).
+    pub fn publisher_node(&self) -> Option<UniqueNodeId> {
+        let mut id = None;
+        self.service.dynamic_config().list_publishers(|p| {
+            id = Some(p.node_id);
+            CallbackProgression::Stop
+        });
+        id
+    }
+
+    /// Takes a sample if one is there.
+    pub fn try_receive(&self) -> Result<Option<T>, ChannelError> {
+        Ok(self
+            .subscriber
+            .receive()
+            .map_err(service_error(&self.name, "receive"))?
+            .map(|s: Sample<Svc, T, ()>| *s))
+    }
+
+    /// Waits for the next sample: `from` names the awaited peer in a timeout; `watch` lists the
+    /// peers whose death ends the wait; `wait.stop` ends it too.
+    pub fn receive(
+        &self,
+        node: &Node<Svc>,
+        wait: &Wait,
+        from: Role,
+        watch: &[Peer],
+        timeout: Duration,
+    ) -> Result<T, RecvError> {
+        let start = Instant::now();
+        let mut next_check = start + LIVENESS_PERIOD;
+        loop {
+            if let Some(v) = self.try_receive()? {
+                return Ok(v);
+            }
+            let block = match wait.strategy {
+                WaitStrategy::Spin => false,
+                WaitStrategy::Block => true,
+                WaitStrategy::SpinThenBlock(d) => start.elapsed() >= d,
+            };
+            if block {
+                // Wakes on a notification (perhaps a stale, coalesced one) or at the period; a
+                // signal (Ctrl-C) interrupts the wait, and the stop flag below decides.
+                match self.listener.timed_wait(|_| {}, LIVENESS_PERIOD) {
+                    Ok(_) | Err(ListenerWaitError::InterruptSignal) => {}
+                    Err(e) => return Err(service_error(&self.name, "wait")(e).into()),
+                }
+            } else {
+                std::hint::spin_loop();
+            }
+            if wait.stopped() {
+                return Err(RecvError::Interrupted);
+            }
+            let now = Instant::now();
+            if now >= next_check {
+                next_check = now + LIVENESS_PERIOD;
+                liveness::check(node, watch)?;
+                if now - start > timeout {
+                    return Err(RecvError::Timeout {
+                        peer: from,
+                        timeout_s: timeout.as_secs_f64(),
+                    });
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,320 @@
+//! The wire contract between the supervisor, the plant process and the controller process:
+//! fixed-size `#[repr(C)]` samples sent by loan over iceoryx2 publish-subscribe services, each
+//! carrying the index of the step it belongs to, and the names of the services.
+//!
+//! Services of a run, all under a per-run prefix (`vdyn/<pid>-<counter>-<nanos>`), so any number
+//! of runs (and parallel tests) live side by side; their names and sample types are in one place,
+//! [`crate::services`]:
+//! - `hello`: each child announces its role, wire version and pid once it is connected.
+//! - `run` (supervisor → both children, once): the resolved run, the whole scenario as bytes
+//!   ([`simulation::scenario::resolved`]), sent after the versions matched; the children build
+//!   their part from it, never from a file.
+//! - `step` (supervisor → plant): run step k with this driver request, these effectiveness and
+//!   grip factors, and whether the controller computes at this step; or stop.
+//! - `measurement` (plant → controller): the sensor measurement before step k and the driver's
+//!   request.
+//! - `command` (controller → plant): the actuator command for step k and the controller's
+//!   telemetry.
+//! - `truth` (plant → supervisor): the truth after step k, the telemetry that went with its
+//!   command, or the plant's error.
+//!
+//! Each pub-sub service has an event service of the same name, through which a blocking
+//! receiver is woken.
+//!
+//! Apart from the lock-step, every run (in-process or not) publishes its recorded rows on
+//! `vdyn/monitor/<id>` ([`MonitorSample`]) for any monitor that attaches: a lossy service
+//! without events, so a monitor costs the loop one loan and one send per recorded row and can
+//! never slow it.
+
+use controller::{DriverRequest, Telemetry};
+use iceoryx2::prelude::ZeroCopySend;
+use plant::{PlantInput, SensorMeasurement, TruthState};
+use simulation::record::trace::LOOP_COLUMNS;
+
+/// The wire contract's version: a child of another version is refused at the handshake.
+/// 2: the resolved run is sent at the handshake (1 sent a scenario file's path).
+pub const WIRE_VERSION: u32 = 2;
+
+/// The three processes of a run, as they name each other in messages.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Role {
+    /// The supervisor: launches the others, drives the steps, records.
+    Supervisor,
+    /// The plant process: the vehicle model, its delays, the plant side of the step.
+    Plant,
+    /// The controller process: virtual control and allocation.
+    Controller,
+    /// The echo process of `supervisor bench` (not a role of a run).
+    BenchEcho,
+}
+
+impl Role {
+    /// The role's number on the wire ([`Hello::role`]).
+    pub const fn to_wire(self) -> u32 {
+        match self {
+            Role::Supervisor => 0,
+            Role::Plant => 1,
+            Role::Controller => 2,
+            Role::BenchEcho => 3,
+        }
+    }
+
+    /// The role of a number on the wire; `None` for a number no role has.
+    pub const fn from_wire(v: u32) -> Option<Self> {
+        match v {
+            0 => Some(Role::Supervisor),
+            1 => Some(Role::Plant),
+            2 => Some(Role::Controller),
+            3 => Some(Role::BenchEcho),
+            _ => None,
+        }
+    }
+
+    /// The role's name in messages ("the plant process died").
+    pub const fn name(self) -> &'static str {
+        match self {
+            Role::Supervisor => "supervisor",
+            Role::Plant => "plant",
+            Role::Controller => "controller",
+            Role::BenchEcho => "bench-echo",
+        }
+    }
+}
+
+impl std::fmt::Display for Role {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// What a sample asks or reports (its `kind` field on the wire).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    /// Run the step / a good result.
+    Step,
+    /// Stop the run (the supervisor's end or Ctrl-C); the plant passes it on.
+    Stop,
+    /// The plant's step failed; the message says why.
+    Failed,
+}
+
+impl Kind {
+    /// The number on the wire.
+    pub const fn to_wire(self) -> u32 {
+        match self {
+            Kind::Step => 0,
+            Kind::Stop => 1,
+            Kind::Failed => 2,
+        }
+    }
+
+    /// The kind of a number on the wire; `None` for a number no kind has.
+    pub const fn from_wire(v: u32) -> Option<Self> {
+        match v {
+            0 => Some(Kind::Step),
+            1 => Some(Kind::Stop),
+            2 => Some(Kind::Failed),
+            _ => None,
+        }
+    }
+}
+
+/// A child's announcement.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, ZeroCopySend)]
+#[type_name("vdyn::wire::Hello@1")]
+pub struct Hello {
+    /// [`Role::to_wire`] of the child.
+    pub role: u32,
+    /// The child's [`WIRE_VERSION`].
+    pub version: u32,
+    /// The child's process id.
+    pub pid: u32,
+    /// Zero.
+    pub reserved: u32,
+}
+
+/// Supervisor → plant: one step.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, ZeroCopySend)]
+#[type_name("vdyn::wire::Step@1")]
+pub struct StepSample {
+    /// Step index k.
+    pub step: u64,
+    /// [`Kind::Step`] or [`Kind::Stop`].
+    pub kind: u32,
+    /// 1 when the controller computes at this step (every control period), else 0.
+    pub control: u32,
+    /// t_k = k·step [s].
+    pub time: f64,
+    /// The driver's request at t_k.
+    pub driver: DriverRequest,
+    /// Effectiveness of steering, torque, suspension per wheel (the plant's secret).
+    pub effectiveness: [[f64; 4]; 3],
+    /// Grip (longitudinal, lateral) per wheel (the road's secret).
+    pub grip: [[f64; 2]; 4],
+}
+
+/// Plant → controller: what the sensors measure before step k.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, ZeroCopySend)]
+#[type_name("vdyn::wire::Measurement@1")]
+pub struct MeasurementSample {
+    /// Step index k.
+    pub step: u64,
+    /// [`Kind::Step`] or [`Kind::Stop`].
+    pub kind: u32,
+    /// Zero.
+    pub reserved: u32,
+    /// The measurement.
+    pub measurement: SensorMeasurement,
+    /// The driver's request.
+    pub driver: DriverRequest,
+}
+
+/// Controller → plant: the command for step k.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, ZeroCopySend)]
+#[type_name("vdyn::wire::Command@1")]
+pub struct CommandSample {
+    /// Step index k.
+    pub step: u64,
+    /// [`Kind::Step`].
+    pub kind: u32,
+    /// Zero.
+    pub reserved: u32,
+    /// The actuator command.
+    pub input: PlantInput,
+    /// What the controller computed.
+    pub telemetry: Telemetry,
+}
+
+/// Longest error message a truth sample carries [bytes].
+pub const MESSAGE_LEN: usize = 480;
+
+/// Plant → supervisor: the truth after step k.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, ZeroCopySend)]
+#[type_name("vdyn::wire::Truth@1")]
+pub struct TruthSample {
+    /// Step index k (the step just run).
+    pub step: u64,
+    /// [`Kind::Step`] or [`Kind::Failed`].
+    pub kind: u32,
+    /// Bytes of `message` in use.
+    pub message_len: u32,
+    /// The truth after the step (before it, when the step failed).
+    pub truth: TruthState,
+    /// The telemetry of the command that acted.
+    pub telemetry: Telemetry,
+    /// The plant's error, UTF-8, when `kind` is [`Kind::Failed`].
+    pub message: [u8; MESSAGE_LEN],
+}
+
+impl Default for TruthSample {
+    fn default() -> Self {
+        Self {
+            step: 0,
+            kind: Kind::Step.to_wire(),
+            message_len: 0,
+            truth: TruthState::default(),
+            telemetry: Telemetry::default(),
+            message: [0; MESSAGE_LEN],
+        }
+    }
+}
+
+impl TruthSample {
+    /// Sets the error message (truncated at a character boundary to fit).
+    pub fn set_message(&mut self, text: &str) {
+        self.message_len = write_text(&mut self.message, text);
+    }
+
+    /// The error message.
+    pub fn message(&self) -> String {
+        read_text(&self.message, self.message_len)
+    }
+}
+
+/// Writes `text` into `buf`, truncated at a character boundary to fit; returns the bytes used.
+pub fn write_text(buf: &mut [u8], text: &str) -> u32 {
+    let mut end = text.len().min(buf.len());
+    while !text.is_char_boundary(end) {
+        end -= 1;
+    }
+    buf[..end].copy_from_slice(&text.as_bytes()[..end]);
+    buf[end..].fill(0);
+    end as u32
+}
+
+/// The text of the first `len` bytes of `buf` (invalid UTF-8 replaced).
+pub fn read_text(buf: &[u8], len: u32) -> String {
+    let n = (len as usize).min(buf.len());
+    String::from_utf8_lossy(&buf[..n]).into_owned()
+}
+
+/// What a monitor sample says of the run.
+pub mod run_state {
+    /// The run goes on.
+    pub const RUNNING: u32 = 0;
+    /// The run ended with every step done and every output written.
+    pub const COMPLETED: u32 = 1;
+    /// The run stopped early (a failed step, a dead process, Ctrl-C, a write error).
+    pub const STOPPED: u32 = 2;
+}
+
+/// Longest scenario name in a monitor sample [bytes].
+pub const NAME_LEN: usize = 64;
+/// Longest output directory in a monitor sample [bytes].
+pub const PATH_LEN: usize = 512;
+
+/// Supervisor → monitors: one recorded trace row, published as it is written to `trace.csv`,
+/// on a lossy service (safe overflow): a slow, stopped or killed monitor never holds the run.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, ZeroCopySend)]
+#[type_name("vdyn::wire::Monitor@1")]
+pub struct MonitorSample {
+    /// [`run_state::RUNNING`], [`run_state::COMPLETED`] or [`run_state::STOPPED`].
+    pub state: u32,
+    /// Bytes of `scenario` in use.
+    pub scenario_len: u32,
+    /// Steps of the run.
+    pub steps: u64,
+    /// Process id of the supervisor.
+    pub pid: u32,
+    /// Bytes of `controller` in use.
+    pub controller_len: u32,
+    /// Bytes of `out_dir` in use.
+    pub out_dir_len: u32,
+    /// Zero.
+    pub reserved: u32,
+    /// The truth of the row.
+    pub truth: TruthState,
+    /// The closed-loop values of the row ([`simulation::record::trace::LoopRow::values`]).
+    pub row: [f64; LOOP_COLUMNS.len()],
+    /// The scenario's name, UTF-8.
+    pub scenario: [u8; NAME_LEN],
+    /// The controller's name, UTF-8.
+    pub controller: [u8; NAME_LEN],
+    /// The run's output directory (absolute), UTF-8.
+    pub out_dir: [u8; PATH_LEN],
+}
+
+impl Default for MonitorSample {
+    fn default() -> Self {
+        Self {
+            state: run_state::RUNNING,
+            scenario_len: 0,
+            steps: 0,
+            pid: 0,
+            controller_len: 0,
+            out_dir_len: 0,
+            reserved: 0,
+            truth: TruthState::default(),
+            row: [0.0; LOOP_COLUMNS.len()],
+            scenario: [0; NAME_LEN],
+            controller: [0; NAME_LEN],
+            out_dir: [0; PATH_LEN],
+        }
+    }
+}

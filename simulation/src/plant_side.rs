@@ -1,0 +1,83 @@
+//! The plant's side of one step, written once: the in-process run and the plant process both
+//! call [`PlantSide::step`], so the order of every operation that determinism rests on is the
+//! same code in both, and only the way the controller is reached differs (a function call, or a
+//! measurement sample out and a command sample back).
+//!
+//! At step k: set the plant's secrets (effectiveness, grip), put the measurement and the
+//! driver's request on the sensor bus (the [`Link`]'s delay), and on a control step hand what
+//! the bus delivers to the controller; hold its command until the next control step, pass it
+//! through the actuator delay, and step the model over [t_k, t_k+1).
+
+use crate::build::{self, BuildError};
+use crate::link::Link;
+use crate::scenario::Scenario;
+use crate::step::StepRequest;
+use controller::{DriverRequest, Telemetry};
+use plant::{Plant, PlantInput, SensorMeasurement, StepError, TruthState};
+
+/// Why the plant side of a step failed.
+#[derive(Debug)]
+pub enum PlantStepError<E> {
+    /// The controller could not be reached or did not answer (another process's fault).
+    Controller(E),
+    /// The model's step failed (a state turned non-finite or left its range).
+    Plant(StepError),
+}
+
+/// The plant, its delay lines and the command it holds between control steps.
+pub struct PlantSide {
+    plant: Plant,
+    link: Link,
+    command: PlantInput,
+    telemetry: Telemetry,
+}
+
+impl PlantSide {
+    /// The scenario's plant with its delays, holding a zero command.
+    pub fn new(scenario: &Scenario) -> Result<Self, BuildError> {
+        let link = Link::new(&scenario.closed_loop.delay).map_err(|source| BuildError::Delay {
+            file: scenario.file.display().to_string(),
+            source,
+        })?;
+        Ok(Self {
+            plant: build::plant(scenario)?,
+            link,
+            command: PlantInput::default(),
+            telemetry: Telemetry::default(),
+        })
+    }
+
+    /// The truth now (before step 0: the initial state).
+    pub fn truth(&self) -> TruthState {
+        self.plant.truth()
+    }
+
+    /// The telemetry that came with the command the plant holds.
+    pub fn telemetry(&self) -> Telemetry {
+        self.telemetry
+    }
+
+    /// Runs step `request.step`; on a control step `control` is asked for the command for what
+    /// the sensor bus delivers (the measurement and the driver's request) and answers with the
+    /// command and the controller's telemetry.
+    pub fn step<E>(
+        &mut self,
+        request: &StepRequest,
+        control: impl FnOnce(&SensorMeasurement, &DriverRequest) -> Result<(PlantInput, Telemetry), E>,
+    ) -> Result<(), PlantStepError<E>> {
+        self.plant.set_effectiveness(request.secrets.effectiveness);
+        self.plant.set_grip(request.secrets.grip);
+        let plant = &self.plant;
+        let sensed = self
+            .link
+            .sense(request.control, || (plant.measurement(), request.driver));
+        if let Some((measurement, driver)) = sensed {
+            let (command, telemetry) =
+                control(&measurement, &driver).map_err(PlantStepError::Controller)?;
+            self.command = command;
+            self.telemetry = telemetry;
+        }
+        let input = self.link.actuate(self.command);
+        self.plant.step(&input).map_err(PlantStepError::Plant)
+    }
+}

@@ -1,0 +1,40 @@
+//! The hidden child roles of a multi-process run: `plant-process` and `controller-process`,
+//! started by `run` (and the batch tools with `--processes`), never by hand. They take only the
+//! run's service prefix and how to wait; the scenario comes over the handshake.
+
+use super::{CliError, controls, wait_strategy};
+use clap::Args;
+use runtime::child_side::{ChildOptions, exit_code};
+use runtime::wire::Role;
+use std::time::Duration;
+
+/// Arguments of the child processes.
+#[derive(Debug, Args)]
+pub struct ChildArgs {
+    /// The run's service prefix.
+    #[arg(long)]
+    pub prefix: String,
+    /// The wait strategy.
+    #[arg(long, default_value = "block")]
+    pub wait: String,
+    /// Peer timeout [ms].
+    #[arg(long, default_value_t = 10_000)]
+    pub timeout_ms: u64,
+}
+
+/// Runs the child's role; exits with its own code (never returns).
+pub fn child(args: ChildArgs, role: Role) -> Result<(), CliError> {
+    controls::ignore_ctrl_c();
+    let o = ChildOptions {
+        prefix: args.prefix,
+        // A bad --wait is refused, not defaulted: the supervisor never sends one.
+        wait: wait_strategy(&args.wait)?,
+        timeout: Duration::from_millis(args.timeout_ms),
+    };
+    let result = match role {
+        Role::Plant => runtime::plant_process::plant_main(&o),
+        Role::Controller => runtime::controller_process::controller_main(&o),
+        other => return Err(CliError::Child(format!("{other} is not a child role"))),
+    };
+    std::process::exit(exit_code(role, result));
+}

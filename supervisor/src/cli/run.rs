@@ -1,0 +1,140 @@
+//! `supervisor run`: one scenario, as three processes (the default) or in this one.
+
+use super::{CliError, controller_kind, controls, seconds, wait_strategy};
+use clap::Args;
+use runtime::monitor::MonitorPublisher;
+use runtime::supervisor::{MultiOptions, run_multi};
+use simulation::in_process::InProcess;
+use simulation::run::{Controls, Observer, Outputs, RunError, run_stepper};
+use simulation::scenario::Scenario;
+use std::io::Write;
+use std::path::PathBuf;
+
+/// Arguments of `supervisor run`.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// The scenario file (TOML; see README.md, "Scenario file reference").
+    pub scenario: PathBuf,
+    /// Output directory (created if needed; trace.csv, summary.json and timing.json in it are
+    /// replaced).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Use this controller instead of the scenario's: adaptive, baseline, none, or a comparator
+    /// (adaptive_frozen, wls, baseline_fixed).
+    #[arg(long)]
+    pub controller: Option<String>,
+    /// Run plant and controller in this one process instead of three processes.
+    #[arg(long)]
+    pub in_process: bool,
+    /// How the processes wait for each other: block, spin, or spin-then-block[:<µs>]
+    /// [default: spin-then-block:20, or block with --pin].
+    #[arg(long)]
+    pub wait: Option<String>,
+    /// Seconds to wait for an answer from a live process before calling it hung.
+    #[arg(long, default_value_t = 10.0)]
+    pub peer_timeout: f64,
+    /// Pace the run: simulated seconds per wall-clock second (1 is real time) [default: as fast
+    /// as possible].
+    #[arg(long)]
+    pub pace: Option<f64>,
+    /// Pin the supervisor, the plant and the controller to this CPU core (with --wait block,
+    /// the fastest on a VM whose cross-core wake-ups are slow; see README) [default: no pin].
+    #[arg(long)]
+    pub pin: Option<usize>,
+}
+
+/// Runs the scenario and prints the report line.
+pub fn run(args: RunArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
+    let mut scenario = Scenario::from_file(&args.scenario)?;
+    if let Some(name) = &args.controller {
+        scenario = scenario.with_controller(controller_kind(name)?)?;
+    }
+    // A rate below 0.001 (a thousand wall seconds per simulated one) is no pace but a stall.
+    if let Some(p) = args.pace
+        && !(p.is_finite() && (1e-3..=1e6).contains(&p))
+    {
+        return Err(CliError::Option(format!(
+            "--pace must be a rate from 0.001 to 1e6 (simulated seconds per wall second), got {p}"
+        )));
+    }
+    // Pinned before anything starts: the children inherit it.
+    let _pin = args
+        .pin
+        .map(runtime::affinity::pin_to)
+        .transpose()
+        .map_err(|e| CliError::Option(e.to_string()))?;
+    let controls = Controls {
+        pace: args.pace,
+        ..controls::shared().clone()
+    };
+    controls::listen_to_stdin(&controls);
+    // A monitor is a courtesy: a run goes on without one if iceoryx2 cannot offer it.
+    let mut publisher = match MonitorPublisher::open(&scenario, &args.out) {
+        Ok(p) => Some(p),
+        Err(e) => {
+            eprintln!("warning: no monitor can attach to this run: {e}");
+            None
+        }
+    };
+    let observer: &mut dyn Observer = match &mut publisher {
+        Some(p) => p,
+        None => &mut (),
+    };
+    let report = if args.in_process {
+        let mut stepper = InProcess::new(&scenario).map_err(RunError::from)?;
+        run_stepper(
+            &scenario,
+            &args.out,
+            &mut stepper,
+            &controls,
+            observer,
+            Outputs::WithBinary,
+        )?
+    } else {
+        // On one core a spinning process only delays the one it waits for: block there.
+        let default_wait = if args.pin.is_some() {
+            "block"
+        } else {
+            "spin-then-block:20"
+        };
+        let wait = wait_strategy(args.wait.as_deref().unwrap_or(default_wait))?;
+        let timeout = seconds(args.peer_timeout, "peer-timeout", 0.001)?;
+        let program = std::env::current_exe().map_err(CliError::Stdout)?;
+        let options = MultiOptions {
+            wait,
+            timeout,
+            program,
+        };
+        run_multi(
+            &scenario,
+            &args.out,
+            &options,
+            &controls,
+            observer,
+            Outputs::WithBinary,
+        )?
+    };
+    let s = &report.summary;
+    let t = &report.timing;
+    // The report line is a courtesy: a closed stdout must not turn a good run into a failure.
+    let _ = writeln!(
+        stdout,
+        "{}: {} of {} steps ({} model, {} controller, {} s simulated) in {:.3} s wall ({:.0} \
+         steps/s); {} trace rows in {}; spun: {}, yaw-rate RMS error {:.4} rad/s, max lateral \
+         deviation {:.2} m",
+        s.scenario,
+        s.steps_completed,
+        s.steps,
+        s.model,
+        s.controller,
+        s.final_time,
+        t.wall_time_s,
+        t.steps_per_second,
+        s.trace_rows,
+        report.out_dir.display(),
+        s.spun,
+        s.yaw_rate_rms_error,
+        s.max_lateral_deviation_m,
+    );
+    Ok(())
+}

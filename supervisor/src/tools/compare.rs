@@ -1,0 +1,183 @@
+//! `supervisor compare`: every controller over a set of scenarios, as one outcome table.
+//!
+//! For each scenario and each controller (the adaptive allocation, its comparators with θ
+//! frozen and with weighted least squares, the baseline with the (4.20) gain and with a fixed
+//! ratio, and the driver alone) it runs the scenario in-process, keeps its outputs under
+//! `<out>/<scenario>/<controller>/`, and prints a Markdown table of the measures of
+//! `summary.json` and the wall time per step (also as `<out>/compare.csv`). Runs are deterministic, so the table is too, but
+//! for the time column. The thesis' figures of each scenario, the adaptive allocation against
+//! the baseline and the driver alone, go to `<out>/<scenario>/figures/` ([`crate::plot`]).
+
+use super::runner::Runner;
+use controller::ControllerKind;
+use simulation::run::RunError;
+use simulation::scenario::{Scenario, ScenarioError};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Why a comparison failed.
+#[derive(Debug, thiserror::Error)]
+pub enum CompareError {
+    /// A scenario is not usable.
+    #[error(transparent)]
+    Scenario(#[from] Box<ScenarioError>),
+    /// A run failed.
+    #[error("{controller}: {source}")]
+    Run {
+        /// The controller that was running.
+        controller: &'static str,
+        /// What went wrong.
+        source: Box<RunError>,
+    },
+    /// A figure could not be drawn.
+    #[error(transparent)]
+    Plot(#[from] super::plot::PlotError),
+    /// The output directory could not be created.
+    #[error("{dir}: cannot create the output directory: {source}")]
+    OutputDir {
+        /// The directory.
+        dir: String,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The table could not be written.
+    #[error("cannot write the table: {0}")]
+    Write(#[from] std::io::Error),
+    /// `compare.csv` could not be written.
+    #[error("{file}: cannot write: {source}")]
+    Csv {
+        /// The file.
+        file: String,
+        /// Why.
+        source: csv::Error,
+    },
+}
+
+/// The outcome table as CSV in the output directory (one header row; the wall time is the only
+/// column that differs between runs).
+pub const COMPARE_CSV: &str = "compare.csv";
+
+/// Writes `rows` as CSV with a header row (the field names), for MATLAB, pandas or a
+/// spreadsheet.
+pub fn write_csv<T: serde::Serialize>(file: &Path, rows: &[T]) -> Result<(), csv::Error> {
+    let mut w = csv::Writer::from_path(file)?;
+    for r in rows {
+        w.serialize(r)?;
+    }
+    w.flush()?;
+    Ok(())
+}
+
+/// The controllers whose runs the figures overlay, as the thesis' figures do.
+pub const FIGURE_CONTROLLERS: [ControllerKind; 3] = [
+    ControllerKind::Adaptive,
+    ControllerKind::Baseline,
+    ControllerKind::None,
+];
+
+/// One row of the table (and of `compare.csv`).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Row {
+    /// Scenario name.
+    pub scenario: String,
+    /// Controller name.
+    pub controller: &'static str,
+    /// Spun.
+    pub spun: bool,
+    /// max |β| [deg].
+    pub max_side_slip_deg: f64,
+    /// Yaw-rate RMS error [rad/s].
+    pub yaw_rate_rms_error: f64,
+    /// Max lateral deviation [m].
+    pub max_lateral_deviation_m: f64,
+    /// Obstacle cleared.
+    pub obstacle_cleared: Option<bool>,
+    /// max |φ| [deg].
+    pub max_roll_deg: f64,
+    /// Final speed [m/s].
+    pub final_speed: f64,
+    /// Wall time per plant step [µs] (not deterministic).
+    pub wall_us_per_step: f64,
+}
+
+/// Runs every controller over `scenarios`, writing outputs under `out`, and the table to `w`.
+pub fn compare(
+    scenarios: &[PathBuf],
+    out: &Path,
+    runner: &Runner,
+    w: &mut dyn Write,
+) -> Result<Vec<Row>, CompareError> {
+    std::fs::create_dir_all(out).map_err(|source| CompareError::OutputDir {
+        dir: out.display().to_string(),
+        source,
+    })?;
+    let mut rows = Vec::new();
+    writeln!(
+        w,
+        "| scenario | controller | spun | max abs beta (deg) | yaw-rate RMS error (rad/s) | max lateral deviation (m) | obstacle cleared | max abs roll (deg) | final speed (m/s) | wall time per step (us) |"
+    )?;
+    writeln!(w, "|---|---|---|---|---|---|---|---|---|---|")?;
+    for path in scenarios {
+        let base = Scenario::from_file(path).map_err(Box::new)?;
+        for kind in ControllerKind::ALL {
+            let s = base.clone().with_controller(kind).map_err(Box::new)?;
+            let dir = out.join(&s.name).join(kind.name());
+            let report = runner.run(&s, &dir).map_err(|source| CompareError::Run {
+                controller: kind.name(),
+                source: Box::new(source),
+            })?;
+            let m = &report.summary;
+            let row = Row {
+                scenario: s.name.clone(),
+                controller: kind.name(),
+                spun: m.spun,
+                max_side_slip_deg: m.max_abs_side_slip_deg,
+                yaw_rate_rms_error: m.yaw_rate_rms_error,
+                max_lateral_deviation_m: m.max_lateral_deviation_m,
+                obstacle_cleared: m.obstacle_cleared,
+                max_roll_deg: m.max_abs_roll_deg,
+                final_speed: m.final_speed,
+                wall_us_per_step: 1e6 * report.timing.wall_time_s
+                    / report.timing.steps.max(1) as f64,
+            };
+            writeln!(
+                w,
+                "| {} | {} | {} | {:.1} | {:.4} | {:.2} | {} | {:.2} | {:.1} | {:.2} |",
+                row.scenario,
+                row.controller,
+                if row.spun { "**yes**" } else { "no" },
+                row.max_side_slip_deg,
+                row.yaw_rate_rms_error,
+                row.max_lateral_deviation_m,
+                match row.obstacle_cleared {
+                    Some(true) => "yes",
+                    Some(false) => "no",
+                    None => "-",
+                },
+                row.max_roll_deg,
+                row.final_speed,
+                row.wall_us_per_step,
+            )?;
+            rows.push(row);
+        }
+        let figures: Vec<super::plot::Run> = FIGURE_CONTROLLERS
+            .iter()
+            .map(|k| super::plot::Run {
+                label: k.name().to_string(),
+                dir: out.join(&base.name).join(k.name()),
+            })
+            .collect();
+        super::plot::plot_runs(
+            &figures,
+            &out.join(&base.name).join("figures"),
+            &base.name,
+            base.closed_loop.obstacle.map(|o| o.bounds()),
+        )?;
+    }
+    let file = out.join(COMPARE_CSV);
+    write_csv(&file, &rows).map_err(|source| CompareError::Csv {
+        file: file.display().to_string(),
+        source,
+    })?;
+    Ok(rows)
+}

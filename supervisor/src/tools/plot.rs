@@ -1,0 +1,742 @@
+//! The thesis' result figures, drawn from run outputs as SVG pictures.
+//!
+//! A comparison is easier to judge on a figure than in a table: the thesis shows its results as
+//! the yaw rate against its reference, the path through the obstacle avoidance, the side slip
+//! and the actuators over time. [`plot_runs`] reads the `trace.csv` of one or more runs (columns
+//! by name, see the README's "Outputs") and overlays them, one colour per run and a legend, in
+//! these files:
+//!
+//! | file | what | when |
+//! |---|---|---|
+//! | `yaw_rate.svg` | r [rad/s] vs t, and the first run's r_ref (dashed grey) | always |
+//! | `path.svg` | y vs x [m], the first run's reference path (dashed grey) and the obstacle | always |
+//! | `side_slip.svg` | β [deg] vs t | always |
+//! | `steering.svg` | δ_1..δ_4 [deg] vs t, one panel per wheel | always |
+//! | `torque.svg` | T_1..T_4 [N m] vs t, one panel per wheel | always |
+//! | `suspension.svg` | active suspension forces [N] vs t, one panel per wheel | a run has a non-zero one |
+//! | `roll_pitch.svg` | roll and pitch [deg] vs t, one panel each | a run has a non-zero one |
+//! | `theta_norm.svg` | ‖θ‖_F vs t of the runs that report it | a run has a non-zero one |
+//!
+//! The legend sits in a column of its own right of the panels, so it never hides a curve. Every
+//! series is one SVG `<polyline>` (and every legend entry one more, in the series' colour),
+//! decimated to at most [`MAX_POINTS`] points (the first and the last kept). The output is
+//! deterministic: the same traces give the same bytes (integer pixel coordinates, no clock, no
+//! hash order). Text is left to the SVG viewer's `sans-serif` font: no system font is read.
+//!
+//! # Examples
+//! ```
+//! use supervisor::tools::plot::{Run, plot_runs};
+//! let dir = tempfile::tempdir().unwrap();
+//! let cols = supervisor::tools::plot::COLUMNS.join(",");
+//! let row = |t: f64| supervisor::tools::plot::COLUMNS.iter()
+//!     .map(|c| if *c == "t" { t.to_string() } else { "0".to_string() })
+//!     .collect::<Vec<_>>().join(",");
+//! std::fs::write(dir.path().join("trace.csv"), format!("{cols}\n{}\n{}\n", row(0.0), row(1.0))).unwrap();
+//! let runs = [Run { label: "open loop".into(), dir: dir.path().to_path_buf() }];
+//! let written = plot_runs(&runs, &dir.path().join("fig"), "doc", None).unwrap();
+//! assert_eq!(written.len(), 5); // nothing non-zero: no suspension, roll/pitch or θ figure
+//! assert!(written[0].ends_with("yaw_rate.svg"));
+//! ```
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use simulation::record::TRACE_FILE;
+use std::path::{Path, PathBuf};
+
+/// A run to plot: its output directory (holding `trace.csv`) and its name in the legends.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Run {
+    /// The legend's name for the run, e.g. `"adaptive"`.
+    pub label: String,
+    /// The run's output directory, which holds `trace.csv`.
+    pub dir: PathBuf,
+}
+
+/// Why the figures could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum PlotError {
+    /// No run was given.
+    #[error("no run to plot")]
+    NoRuns,
+    /// A `trace.csv` could not be opened or read (missing, unreadable, rows of unequal length).
+    #[error("{file}: cannot read the trace: {source}")]
+    Read {
+        /// The trace file.
+        file: String,
+        /// The reader's reason.
+        source: csv::Error,
+    },
+    /// A column the figures need is not in the trace's header.
+    #[error("{file}: missing column `{column}`")]
+    MissingColumn {
+        /// The trace file.
+        file: String,
+        /// The column's name.
+        column: &'static str,
+    },
+    /// A field is not a finite number.
+    #[error("{file}: bad number at row {row} (line {line}), column `{column}`: `{value}`")]
+    BadNumber {
+        /// The trace file.
+        file: String,
+        /// The data row, counted from 1 after the header.
+        row: usize,
+        /// The line in the file (the header is line 1).
+        line: u64,
+        /// The column's name.
+        column: &'static str,
+        /// The field as written.
+        value: String,
+    },
+    /// The trace has a header but no row.
+    #[error("{file}: no rows")]
+    NoRows {
+        /// The trace file.
+        file: String,
+    },
+    /// The obstacle box is not finite or has a minimum above its maximum.
+    #[error("bad obstacle box {0:?}: expected finite [x_min, x_max, y_min, y_max], min ≤ max")]
+    BadObstacle([f64; 4]),
+    /// The output directory could not be created.
+    #[error("{dir}: cannot create the output directory: {source}")]
+    OutputDir {
+        /// The directory.
+        dir: String,
+        /// The operating system's reason.
+        source: std::io::Error,
+    },
+    /// A figure could not be drawn (its values span no drawable range, or the plotting library
+    /// failed).
+    #[error("{file}: cannot draw the figure: {reason}")]
+    Draw {
+        /// The figure file.
+        file: String,
+        /// What went wrong.
+        reason: String,
+    },
+    /// A figure file could not be written.
+    #[error("{file}: cannot write the figure: {source}")]
+    Write {
+        /// The figure file.
+        file: String,
+        /// The operating system's reason.
+        source: std::io::Error,
+    },
+}
+
+/// The most points drawn per series; longer series are decimated evenly, keeping the first and
+/// the last point.
+pub const MAX_POINTS: usize = 2000;
+
+/// The `trace.csv` columns the figures read, by name; a trace without one of them is refused.
+pub const COLUMNS: [&str; 23] = [
+    "t",
+    "x",
+    "y",
+    "yaw_rate",
+    "yaw_rate_ref",
+    "x_ref",
+    "y_ref",
+    "side_slip",
+    "roll",
+    "pitch",
+    "steer_1",
+    "steer_2",
+    "steer_3",
+    "steer_4",
+    "torque_1",
+    "torque_2",
+    "torque_3",
+    "torque_4",
+    "suspension_force_1",
+    "suspension_force_2",
+    "suspension_force_3",
+    "suspension_force_4",
+    "theta_norm",
+];
+
+// Indices into `COLUMNS`.
+const T: usize = 0;
+const X: usize = 1;
+const Y: usize = 2;
+const YAW_RATE: usize = 3;
+const YAW_RATE_REF: usize = 4;
+const X_REF: usize = 5;
+const Y_REF: usize = 6;
+const SIDE_SLIP: usize = 7;
+const ROLL: usize = 8;
+const PITCH: usize = 9;
+const STEER: usize = 10;
+const TORQUE: usize = 14;
+const SUSPENSION: usize = 18;
+const THETA_NORM: usize = 22;
+
+const WHEELS: [&str; 4] = [
+    "wheel 1 (front left)",
+    "wheel 2 (front right)",
+    "wheel 3 (rear left)",
+    "wheel 4 (rear right)",
+];
+
+/// One colour per run (Tableau 10 without its grey, which is the reference's).
+const PALETTE: [RGBColor; 9] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
+];
+/// The reference's colour; its polylines are made dashed after drawing (the SVG backend has no
+/// dash style), found by this colour, which nothing else uses.
+const REFERENCE: RGBColor = RGBColor(96, 96, 96);
+const REFERENCE_STROKE: &str = "stroke=\"#606060\"";
+const OBSTACLE_FILL: RGBAColor = RGBAColor(0, 0, 0, 0.15);
+const OBSTACLE_EDGE: RGBColor = RGBColor(0, 0, 0);
+const FONT: &str = "sans-serif";
+
+/// Reads every run's `trace.csv` and writes the figures (see the module doc) into `out_dir`,
+/// created if needed, with `title` in every figure's title; `obstacle` is a box
+/// `[x_min, x_max, y_min, y_max]` in m drawn on the path figure. Returns the files written, in
+/// the module doc's order. Existing files of those names are replaced; a figure that is skipped
+/// (no non-zero value) is not removed if an earlier call left one.
+pub fn plot_runs(
+    runs: &[Run],
+    out_dir: &Path,
+    title: &str,
+    obstacle: Option<[f64; 4]>,
+) -> Result<Vec<PathBuf>, PlotError> {
+    if runs.is_empty() {
+        return Err(PlotError::NoRuns);
+    }
+    if let Some(b) = obstacle
+        && (b.iter().any(|v| !v.is_finite()) || b[0] > b[1] || b[2] > b[3])
+    {
+        return Err(PlotError::BadObstacle(b));
+    }
+    let traces = runs
+        .iter()
+        .map(|r| Trace::read(&r.dir.join(TRACE_FILE)))
+        .collect::<Result<Vec<_>, _>>()?;
+    std::fs::create_dir_all(out_dir).map_err(|source| PlotError::OutputDir {
+        dir: out_dir.display().to_string(),
+        source,
+    })?;
+    let labels: Vec<&str> = runs.iter().map(|r| r.label.as_str()).collect();
+    let mut written = Vec::new();
+    for figure in figures(&traces, &labels, title, obstacle) {
+        let file = out_dir.join(figure.file_name);
+        let svg = render(&figure).map_err(|reason| PlotError::Draw {
+            file: file.display().to_string(),
+            reason,
+        })?;
+        std::fs::write(&file, svg).map_err(|source| PlotError::Write {
+            file: file.display().to_string(),
+            source,
+        })?;
+        written.push(file);
+    }
+    Ok(written)
+}
+
+/// The columns of one trace, in `COLUMNS` order.
+struct Trace {
+    cols: Vec<Vec<f64>>,
+}
+
+impl Trace {
+    fn read(path: &Path) -> Result<Self, PlotError> {
+        let file = || path.display().to_string();
+        let read_err = |source| PlotError::Read {
+            file: file(),
+            source,
+        };
+        let mut reader = csv::ReaderBuilder::new()
+            .has_headers(true)
+            .from_path(path)
+            .map_err(read_err)?;
+        let header = reader.headers().map_err(read_err)?.clone();
+        let index = COLUMNS
+            .iter()
+            .map(|&column| {
+                header
+                    .iter()
+                    .position(|h| h == column)
+                    .ok_or(PlotError::MissingColumn {
+                        file: file(),
+                        column,
+                    })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let mut cols = vec![Vec::new(); COLUMNS.len()];
+        let mut record = csv::StringRecord::new();
+        let mut row = 0;
+        while reader.read_record(&mut record).map_err(read_err)? {
+            row += 1;
+            for (c, &i) in index.iter().enumerate() {
+                let field = record.get(i).unwrap_or("");
+                match field.parse::<f64>() {
+                    Ok(v) if v.is_finite() => cols[c].push(v),
+                    _ => {
+                        return Err(PlotError::BadNumber {
+                            file: file(),
+                            row,
+                            line: record.position().map_or(row as u64 + 1, |p| p.line()),
+                            column: COLUMNS[c],
+                            value: field.to_string(),
+                        });
+                    }
+                }
+            }
+        }
+        if row == 0 {
+            return Err(PlotError::NoRows { file: file() });
+        }
+        Ok(Self { cols })
+    }
+
+    fn col(&self, c: usize) -> &[f64] {
+        &self.cols[c]
+    }
+
+    fn any_nonzero(&self, cols: &[usize]) -> bool {
+        cols.iter().any(|&c| self.cols[c].iter().any(|&v| v != 0.0))
+    }
+
+    /// (col_a · scale_a, col_b · scale_b) pairs, decimated.
+    fn xy(&self, a: usize, b: usize, scale: f64) -> Vec<(f64, f64)> {
+        decimate(self.col(a), self.col(b), scale)
+    }
+}
+
+/// At most `MAX_POINTS` evenly spaced points of (x, y·scale), the first and the last included.
+fn decimate(x: &[f64], y: &[f64], scale: f64) -> Vec<(f64, f64)> {
+    let n = x.len().min(y.len());
+    let point = |i: usize| (x[i], y[i] * scale);
+    if n <= MAX_POINTS {
+        return (0..n).map(point).collect();
+    }
+    // Integer arithmetic: the same indices on every machine.
+    (0..MAX_POINTS)
+        .map(|k| point((k * (n - 1) + (MAX_POINTS - 1) / 2) / (MAX_POINTS - 1)))
+        .collect()
+}
+
+struct Series {
+    color: RGBColor,
+    points: Vec<(f64, f64)>,
+}
+
+struct Panel {
+    caption: Option<String>,
+    x_desc: &'static str,
+    y_desc: &'static str,
+    series: Vec<Series>,
+    boxes: Vec<[f64; 4]>,
+}
+
+enum Swatch {
+    Line(RGBColor),
+    Box,
+}
+
+struct Figure {
+    file_name: &'static str,
+    title: String,
+    /// Panels in rows × columns.
+    grid: (usize, usize),
+    panels: Vec<Panel>,
+    legend: Vec<(String, Swatch)>,
+}
+
+fn color(run: usize) -> RGBColor {
+    PALETTE[run % PALETTE.len()]
+}
+
+/// The figures for these traces, in the module doc's order.
+fn figures(
+    traces: &[Trace],
+    labels: &[&str],
+    title: &str,
+    obstacle: Option<[f64; 4]>,
+) -> Vec<Figure> {
+    let deg = 180.0 / std::f64::consts::PI;
+    let runs_legend = || -> Vec<(String, Swatch)> {
+        labels
+            .iter()
+            .enumerate()
+            .map(|(i, l)| (l.to_string(), Swatch::Line(color(i))))
+            .collect()
+    };
+    // One series per run of column `c` against t.
+    let over_time = |c: usize, scale: f64| -> Vec<Series> {
+        traces
+            .iter()
+            .enumerate()
+            .map(|(i, tr)| Series {
+                color: color(i),
+                points: tr.xy(T, c, scale),
+            })
+            .collect()
+    };
+    let time_panel = |caption: Option<String>, y_desc, series| Panel {
+        caption,
+        x_desc: "time t [s]",
+        y_desc,
+        series,
+        boxes: Vec::new(),
+    };
+    let wheel_figure = |file_name, what: &str, first: usize, y_desc, scale| Figure {
+        file_name,
+        title: format!("{title}: {what}"),
+        grid: (2, 2),
+        panels: (0..4)
+            .map(|w| time_panel(Some(WHEELS[w].into()), y_desc, over_time(first + w, scale)))
+            .collect(),
+        legend: runs_legend(),
+    };
+    let first = &traces[0];
+    let first_label = labels[0];
+
+    let mut out = Vec::new();
+
+    let mut series = over_time(YAW_RATE, 1.0);
+    series.push(Series {
+        color: REFERENCE,
+        points: first.xy(T, YAW_RATE_REF, 1.0),
+    });
+    let mut legend = runs_legend();
+    legend.push((
+        format!("reference r_ref ({first_label})"),
+        Swatch::Line(REFERENCE),
+    ));
+    out.push(Figure {
+        file_name: "yaw_rate.svg",
+        title: format!("{title}: yaw rate"),
+        grid: (1, 1),
+        panels: vec![time_panel(None, "yaw rate r [rad/s]", series)],
+        legend,
+    });
+
+    let mut series: Vec<Series> = traces
+        .iter()
+        .enumerate()
+        .map(|(i, tr)| Series {
+            color: color(i),
+            points: tr.xy(X, Y, 1.0),
+        })
+        .collect();
+    series.push(Series {
+        color: REFERENCE,
+        points: first.xy(X_REF, Y_REF, 1.0),
+    });
+    let mut legend = runs_legend();
+    legend.push((
+        format!("reference path ({first_label})"),
+        Swatch::Line(REFERENCE),
+    ));
+    if obstacle.is_some() {
+        legend.push(("obstacle".into(), Swatch::Box));
+    }
+    out.push(Figure {
+        file_name: "path.svg",
+        title: format!("{title}: path (axes not to scale)"),
+        grid: (1, 1),
+        panels: vec![Panel {
+            caption: None,
+            x_desc: "x [m]",
+            y_desc: "y [m]",
+            series,
+            boxes: obstacle.into_iter().collect(),
+        }],
+        legend,
+    });
+
+    out.push(Figure {
+        file_name: "side_slip.svg",
+        title: format!("{title}: side slip"),
+        grid: (1, 1),
+        panels: vec![time_panel(
+            None,
+            "side slip β [deg]",
+            over_time(SIDE_SLIP, deg),
+        )],
+        legend: runs_legend(),
+    });
+
+    out.push(wheel_figure(
+        "steering.svg",
+        "road-wheel angles",
+        STEER,
+        "steer δ [deg]",
+        deg,
+    ));
+    out.push(wheel_figure(
+        "torque.svg",
+        "wheel drive torques",
+        TORQUE,
+        "torque T [N m]",
+        1.0,
+    ));
+
+    let suspension: Vec<usize> = (SUSPENSION..SUSPENSION + 4).collect();
+    if traces.iter().any(|tr| tr.any_nonzero(&suspension)) {
+        out.push(wheel_figure(
+            "suspension.svg",
+            "active suspension forces",
+            SUSPENSION,
+            "force [N]",
+            1.0,
+        ));
+    }
+
+    if traces.iter().any(|tr| tr.any_nonzero(&[ROLL, PITCH])) {
+        out.push(Figure {
+            file_name: "roll_pitch.svg",
+            title: format!("{title}: roll and pitch"),
+            grid: (2, 1),
+            panels: vec![
+                time_panel(
+                    Some("roll (> 0 lifts the left side)".into()),
+                    "roll φ [deg]",
+                    over_time(ROLL, deg),
+                ),
+                time_panel(
+                    Some("pitch (> 0 nose down)".into()),
+                    "pitch θ [deg]",
+                    over_time(PITCH, deg),
+                ),
+            ],
+            legend: runs_legend(),
+        });
+    }
+
+    // Only the runs that report a θ (the others write zeros); colours stay those of the runs.
+    let with_theta: Vec<usize> = (0..traces.len())
+        .filter(|&i| traces[i].any_nonzero(&[THETA_NORM]))
+        .collect();
+    if !with_theta.is_empty() {
+        out.push(Figure {
+            file_name: "theta_norm.svg",
+            title: format!("{title}: adaptive allocation parameters"),
+            grid: (1, 1),
+            panels: vec![time_panel(
+                None,
+                "‖θ‖_F",
+                with_theta
+                    .iter()
+                    .map(|&i| Series {
+                        color: color(i),
+                        points: traces[i].xy(T, THETA_NORM, 1.0),
+                    })
+                    .collect(),
+            )],
+            legend: with_theta
+                .iter()
+                .map(|&i| (labels[i].to_string(), Swatch::Line(color(i))))
+                .collect(),
+        });
+    }
+    out
+}
+
+/// The axis range of some values: their span plus 5 % each side; a span of nothing gets ±1 (or
+/// ±5 % of the value) so that flat series stay drawable.
+fn range(values: impl Iterator<Item = f64>) -> Result<std::ops::Range<f64>, String> {
+    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+        (lo.min(v), hi.max(v))
+    });
+    if !(lo.is_finite() && hi.is_finite()) {
+        return Err("no values".into());
+    }
+    let span = hi - lo;
+    let pad = if span > 1e-9 * lo.abs().max(hi.abs()) {
+        0.05 * span
+    } else if lo.abs() > 0.0 {
+        0.05 * lo.abs()
+    } else {
+        1.0
+    };
+    let (a, b) = (lo - pad, hi + pad);
+    if a.is_finite() && b.is_finite() && a < b {
+        Ok(a..b)
+    } else {
+        Err(format!("values from {lo} to {hi} span no drawable range"))
+    }
+}
+
+/// Decimals enough for ticks over `range` (ticks are 1, 2 or 5 times a power of ten apart,
+/// about a tenth of the range).
+fn decimals(range: &std::ops::Range<f64>) -> usize {
+    let span = range.end - range.start;
+    (2.0 - span.log10().floor()).clamp(0.0, 12.0) as usize
+}
+
+/// A tick value with at most `decimals` decimals, trailing zeros dropped, never `-0`.
+fn tick_label(v: f64, decimals: usize) -> String {
+    let mut s = format!("{v:.decimals$}");
+    if s.contains('.') {
+        s.truncate(s.trim_end_matches('0').trim_end_matches('.').len());
+    }
+    if s == "-0" { "0".into() } else { s }
+}
+
+const PANEL_W: u32 = 900;
+const PANEL_H: u32 = 540;
+const GRID_PANEL_W: u32 = 560;
+const GRID_PANEL_H: u32 = 340;
+const TITLE_H: u32 = 44;
+const LEGEND_LINE_H: i32 = 24;
+
+/// The figure as SVG text; errors are the plotting library's, as text.
+fn render(fig: &Figure) -> Result<String, String> {
+    let (rows, cols) = fig.grid;
+    let pw = if cols == 1 { PANEL_W } else { GRID_PANEL_W };
+    let ph = if rows == 1 { PANEL_H } else { GRID_PANEL_H };
+    // The legend column: wide enough for the longest label (about 0.6 em a character).
+    let longest = fig
+        .legend
+        .iter()
+        .map(|(l, _)| l.chars().count())
+        .max()
+        .unwrap_or(0);
+    let legend_w = (70 + 9 * longest as u32).clamp(160, 480);
+    let width = pw * cols as u32 + legend_w;
+    let height = TITLE_H + ph * rows as u32;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (width, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let body = root
+            .titled(&fig.title, (FONT, 24))
+            .map_err(|e| e.to_string())?;
+        let (plots, legend) = body.split_horizontally(width - legend_w);
+        for (panel, area) in fig
+            .panels
+            .iter()
+            .zip(plots.split_evenly((rows, cols)).iter())
+        {
+            draw_panel(panel, area)?;
+        }
+        draw_legend(&fig.legend, &legend)?;
+        root.present().map_err(|e| e.to_string())?;
+    }
+    // Dashed reference lines (and their legend swatch).
+    Ok(svg.replace(
+        REFERENCE_STROKE,
+        &format!("{REFERENCE_STROKE} stroke-dasharray=\"9 5\""),
+    ))
+}
+
+fn draw_panel<DB: DrawingBackend>(
+    panel: &Panel,
+    area: &DrawingArea<DB, Shift>,
+) -> Result<(), String> {
+    let xs = panel
+        .series
+        .iter()
+        .flat_map(|s| s.points.iter().map(|p| p.0))
+        .chain(panel.boxes.iter().flat_map(|b| [b[0], b[1]]));
+    let ys = panel
+        .series
+        .iter()
+        .flat_map(|s| s.points.iter().map(|p| p.1))
+        .chain(panel.boxes.iter().flat_map(|b| [b[2], b[3]]));
+    let x_range = range(xs)?;
+    let y_range = range(ys)?;
+    let (x_decimals, y_decimals) = (decimals(&x_range), decimals(&y_range));
+    let x_label = |v: &f64| tick_label(*v, x_decimals);
+    let y_label = |v: &f64| tick_label(*v, y_decimals);
+    let mut builder = ChartBuilder::on(area);
+    builder
+        .margin(12)
+        .margin_right(24)
+        .x_label_area_size(48)
+        .y_label_area_size(78);
+    if let Some(caption) = &panel.caption {
+        builder.caption(caption, (FONT, 18));
+    }
+    let mut chart = builder
+        .build_cartesian_2d(x_range, y_range)
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .x_desc(panel.x_desc)
+        .y_desc(panel.y_desc)
+        .axis_desc_style((FONT, 16))
+        .label_style((FONT, 14))
+        .x_labels(10)
+        .y_labels(8)
+        .x_label_formatter(&x_label)
+        .y_label_formatter(&y_label)
+        .bold_line_style(RGBColor(225, 225, 225))
+        .light_line_style(RGBColor(245, 245, 245))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    for b in &panel.boxes {
+        let corners = [(b[0], b[2]), (b[1], b[3])];
+        chart
+            .draw_series(std::iter::once(Rectangle::new(
+                corners,
+                OBSTACLE_FILL.filled(),
+            )))
+            .map_err(|e| e.to_string())?;
+        chart
+            .draw_series(std::iter::once(Rectangle::new(
+                corners,
+                OBSTACLE_EDGE.stroke_width(1),
+            )))
+            .map_err(|e| e.to_string())?;
+    }
+    for s in &panel.series {
+        chart
+            .draw_series(LineSeries::new(
+                s.points.iter().copied(),
+                s.color.stroke_width(2),
+            ))
+            .map_err(|e| e.to_string())?;
+    }
+    Ok(())
+}
+
+fn draw_legend<DB: DrawingBackend>(
+    entries: &[(String, Swatch)],
+    area: &DrawingArea<DB, Shift>,
+) -> Result<(), String> {
+    let x0 = 8;
+    let mut y = 40;
+    for (label, swatch) in entries {
+        match swatch {
+            Swatch::Line(c) => area
+                .draw(&PathElement::new(
+                    vec![(x0, y), (x0 + 34, y)],
+                    c.stroke_width(3),
+                ))
+                .map_err(|e| e.to_string())?,
+            Swatch::Box => {
+                let corners = [(x0 + 6, y - 8), (x0 + 28, y + 8)];
+                area.draw(&Rectangle::new(corners, OBSTACLE_FILL.filled()))
+                    .map_err(|e| e.to_string())?;
+                area.draw(&Rectangle::new(corners, OBSTACLE_EDGE.stroke_width(1)))
+                    .map_err(|e| e.to_string())?;
+            }
+        }
+        area.draw(&Text::new(
+            label.clone(),
+            (x0 + 44, y),
+            (FONT, 16)
+                .into_font()
+                .color(&BLACK)
+                .pos(plotters::style::text_anchor::Pos::new(
+                    plotters::style::text_anchor::HPos::Left,
+                    plotters::style::text_anchor::VPos::Center,
+                )),
+        ))
+        .map_err(|e| e.to_string())?;
+        y += LEGEND_LINE_H;
+    }
+    Ok(())
+}
