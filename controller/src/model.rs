@@ -6,7 +6,7 @@
 //! moments minus what the linear model attributes to the state and the driver's steering. The
 //! plant's fault factors, grip and true parameters are never read.
 
-use crate::DriverRequest;
+use crate::{DriverRequest, VirtualControl};
 use plant::SensorMeasurement;
 use plant::VehicleParams;
 use plant::tire::MagicFormula;
@@ -136,9 +136,9 @@ impl ControllerModel {
         (fy, mz)
     }
 
-    /// The virtual control the allocated actuators produced, estimated from the measurement:
-    /// (F, F_y, M_z, M_y, M_x) [N, N, N m, N m, N m]. The 3-DOF chapter uses the first three.
-    pub fn produced(&self, m: &SensorMeasurement, driver: &DriverRequest) -> [f64; 5] {
+    /// The virtual control the allocated actuators produced, estimated from the measurement
+    /// (M_y = M_x = 0 in the 3-DOF chapter).
+    pub fn produced(&self, m: &SensorMeasurement, driver: &DriverRequest) -> VirtualControl {
         let p = &self.params;
         let f = self.achieved_traction(m, driver);
         let (fy_sd, mz_sd) = self.state_and_driver_forces(m, driver.front_steer);
@@ -170,6 +170,12 @@ impl ControllerModel {
                 )
             }
         };
-        [f, fy, mz, my, mx]
+        VirtualControl {
+            traction_force: f,
+            yaw_moment: mz,
+            lateral_force: fy,
+            pitch_moment: my,
+            roll_moment: mx,
+        }
     }
 }

@@ -12,23 +12,9 @@
 
 use crate::config::ControllerConfig;
 use crate::pi::Pi;
+use crate::signals::VirtualControl;
 use crate::{ControllerModel, DriverRequest};
 use plant::SensorMeasurement;
-
-/// The virtual control inputs, by name (the 3-DOF chapter uses F_c, F_yc, M_z).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct VirtualControl {
-    /// F_c: traction force [N].
-    pub traction_force: f64,
-    /// M_z: yaw moment correction [N m].
-    pub yaw_moment: f64,
-    /// F_yc: lateral force correction [N].
-    pub lateral_force: f64,
-    /// M_y: pitch moment correction [N m].
-    pub pitch_moment: f64,
-    /// M_x: roll moment correction [N m].
-    pub roll_moment: f64,
-}
 
 /// The virtual control laws with their integrators.
 #[derive(Debug, Clone)]

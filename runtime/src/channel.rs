@@ -4,7 +4,8 @@
 //! ([`crate::liveness`]) so that a dead peer is reported within [`LIVENESS_PERIOD`] instead of
 //! hanging the run.
 
-use crate::liveness::{self, Peer};
+pub use crate::ipc::{ChannelError, Svc, node, service_error, service_name};
+use crate::liveness::{self, LivenessError, Peer};
 use crate::services::Service;
 use crate::wire::Role;
 use iceoryx2::identifiers::UniqueNodeId;
@@ -18,9 +19,6 @@ use std::fmt::Debug;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
-
-/// The iceoryx2 service flavour: between processes.
-pub type Svc = ipc::Service;
 
 /// How often a waiting receiver checks that its peers are alive.
 pub const LIVENESS_PERIOD: Duration = Duration::from_millis(50);
@@ -102,44 +100,6 @@ impl Wait {
     }
 }
 
-/// An iceoryx2 error, as the library reported it.
-pub type IpcError = Box<dyn std::error::Error + Send + Sync>;
-
-/// Why a transport operation failed: which operation, on what, and iceoryx2's own error.
-#[derive(Debug, thiserror::Error)]
-pub enum ChannelError {
-    /// The process's iceoryx2 node could not be created.
-    #[error("cannot create the iceoryx2 node {name}: {source}")]
-    Node {
-        /// The node's name.
-        name: String,
-        /// iceoryx2's reason.
-        source: IpcError,
-    },
-    /// An operation on a service failed.
-    #[error("iceoryx2 service {service}: cannot {operation}: {source}")]
-    Service {
-        /// The service's full name.
-        service: String,
-        /// What was tried ("open the service", "send", "receive"...).
-        operation: &'static str,
-        /// iceoryx2's reason.
-        source: IpcError,
-    },
-}
-
-/// A [`ChannelError::Service`] for `operation` on `service`.
-pub fn service_error<E: std::error::Error + Send + Sync + 'static>(
-    service: &str,
-    operation: &'static str,
-) -> impl FnOnce(E) -> ChannelError {
-    move |e| ChannelError::Service {
-        service: service.to_string(),
-        operation,
-        source: Box::new(e),
-    }
-}
-
 /// Why a receive gave up.
 #[derive(Debug, thiserror::Error)]
 pub enum RecvError {
@@ -165,26 +125,6 @@ pub enum RecvError {
     /// The transport failed.
     #[error(transparent)]
     Channel(#[from] ChannelError),
-}
-
-/// The node of this process.
-pub fn node(name: &str) -> Result<Node<Svc>, ChannelError> {
-    set_log_level_from_env_or(LogLevel::Fatal);
-    let fail = |e: IpcError| ChannelError::Node {
-        name: name.to_string(),
-        source: e,
-    };
-    NodeBuilder::new()
-        .name(&NodeName::new(name).map_err(|e| fail(Box::new(e)))?)
-        .config(&Config::default())
-        .signal_handling_mode(SignalHandlingMode::Disabled)
-        .create::<Svc>()
-        .map_err(|e| fail(Box::new(e)))
-}
-
-/// The full name of a run's service.
-pub fn service_name(prefix: &str, name: &str) -> String {
-    format!("{prefix}/{name}")
 }
 
 /// The pub-sub service `<prefix>/<name>` of `T` and the event service of the same name.
@@ -221,6 +161,15 @@ pub struct Sender<T: Debug + ZeroCopySend + Copy + 'static> {
     service: publish_subscribe::PortFactory<Svc, T, ()>,
     publisher: Publisher<Svc, T, ()>,
     notifier: Notifier<Svc>,
+}
+
+impl From<LivenessError> for RecvError {
+    fn from(e: LivenessError) -> Self {
+        match e {
+            LivenessError::Gone { peer, how } => RecvError::PeerGone { peer, how },
+            LivenessError::State(e) => RecvError::Channel(e),
+        }
+    }
 }
 
 impl<T: Debug + ZeroCopySend + Copy + 'static> Sender<T> {

@@ -102,7 +102,7 @@ pub fn receive_run(
         if let Some(bytes) = run.try_receive()? {
             return Ok(Some(bytes));
         }
-        liveness::check(node, &[supervisor])?;
+        liveness::check(node, &[supervisor]).map_err(RecvError::from)?;
         Ok::<_, ChildError>(None)
     })
     .map_err(|e| match e {

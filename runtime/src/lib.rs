@@ -6,8 +6,9 @@
 //!
 //! - [`wire`]: the contract: fixed-size `#[repr(C)]` samples, the version, roles and kinds as
 //!   enums decoded at the boundary; [`services`]: every service name with its sample type.
-//! - [`channel`]: typed one-way channels, wait strategies, receives that watch their peers;
-//!   [`liveness`]: peers and the one wait-for-something loop.
+//! - [`ipc`]: the iceoryx2 basics (node, service flavour, errors); [`liveness`]: peers and the
+//!   one wait-for-something loop; [`channel`]: typed one-way channels, wait strategies,
+//!   receives that watch their peers.
 //! - [`handshake`]: hello, version check, the resolved run sent to the children.
 //! - [`child`]: starting, stopping and reaping child processes.
 //! - [`supervisor`], [`plant_process`], [`controller_process`] (with [`child_side`]): the
@@ -22,6 +23,7 @@ pub mod child;
 pub mod child_side;
 pub mod controller_process;
 pub mod handshake;
+pub mod ipc;
 pub mod knobs;
 pub mod liveness;
 pub mod monitor;

@@ -3,7 +3,7 @@
 //! loop that waits for something to happen while watching for what would make it never happen
 //! ([`poll_until`]: a connection, a handshake, a resolved run, a monitor's run).
 
-use crate::channel::{ChannelError, RecvError, Svc, service_error};
+use crate::ipc::{ChannelError, Svc, service_error};
 use crate::wire::Role;
 use iceoryx2::identifiers::UniqueNodeId;
 use iceoryx2::prelude::*;
@@ -37,20 +37,36 @@ pub struct Peer {
     pub node: UniqueNodeId,
 }
 
+/// A watched peer is gone, or its state could not be read.
+#[derive(Debug, thiserror::Error)]
+pub enum LivenessError {
+    /// The peer's process is gone.
+    #[error("the {peer} process {how}")]
+    Gone {
+        /// Which peer.
+        peer: Role,
+        /// How it went.
+        how: Gone,
+    },
+    /// iceoryx2 could not read the node's state.
+    #[error(transparent)]
+    State(#[from] ChannelError),
+}
+
 /// Checks that every peer of `watch` is alive.
-pub fn check(node: &Node<Svc>, watch: &[Peer]) -> Result<(), RecvError> {
+pub fn check(node: &Node<Svc>, watch: &[Peer]) -> Result<(), LivenessError> {
     for p in watch {
         let state = Node::<Svc>::state_of(node.config(), p.node)
             .map_err(service_error("nodes", "read a node's state"))?;
         match state {
             Some(NodeState::Dead(_)) => {
-                return Err(RecvError::PeerGone {
+                return Err(LivenessError::Gone {
                     peer: p.role,
                     how: Gone::Died,
                 });
             }
             None => {
-                return Err(RecvError::PeerGone {
+                return Err(LivenessError::Gone {
                     peer: p.role,
                     how: Gone::Exited,
                 });

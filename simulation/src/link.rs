@@ -20,7 +20,6 @@
 //!   arrived: a bus whose latency varies, reproducible to the bit.
 
 use crate::rng::XorShift;
-use crate::scenario::Delay;
 use controller::DriverRequest;
 use controller::delay_line::{DelayLine, DelayLineTooLong};
 use plant::{PlantInput, SensorMeasurement};
@@ -64,21 +63,21 @@ pub struct Link {
 }
 
 impl Link {
-    /// The scenario's delays (refused when a line would not fit in memory; the scenario's own
-    /// check names the field first).
-    pub fn new(delay: &Delay) -> Result<Self, DelayLineTooLong> {
+    /// A sensor delay of n_s plus up to j_s steps and an actuator delay of n_a plus up to j_a
+    /// steps, `(n, j)` each, the jitter drawn from `seed` (refused when a line would not fit in
+    /// memory; a scenario's own check names the field first).
+    pub fn new(
+        sensor: (u64, u64),
+        actuator: (u64, u64),
+        seed: u64,
+    ) -> Result<Self, DelayLineTooLong> {
         // Two streams of the one seed: the sensor's and the actuators' jitter are independent.
         Ok(Self {
-            sensor: Bus::new(
-                delay.sensor_steps,
-                delay.sensor_jitter_steps,
-                delay.seed,
-                None,
-            )?,
+            sensor: Bus::new(sensor.0, sensor.1, seed, None)?,
             actuator: Bus::new(
-                delay.actuator_steps,
-                delay.actuator_jitter_steps,
-                delay.seed ^ 0xa5a5_a5a5_a5a5_a5a5,
+                actuator.0,
+                actuator.1,
+                seed ^ 0xa5a5_a5a5_a5a5_a5a5,
                 Some(PlantInput::default()),
             )?,
         })

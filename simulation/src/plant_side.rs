@@ -35,10 +35,14 @@ pub struct PlantSide {
 impl PlantSide {
     /// The scenario's plant with its delays, holding a zero command.
     pub fn new(scenario: &Scenario) -> Result<Self, BuildError> {
-        let link = Link::new(&scenario.closed_loop.delay).map_err(|source| BuildError::Delay {
-            file: scenario.file.display().to_string(),
-            source,
-        })?;
+        let link = scenario
+            .closed_loop
+            .delay
+            .link()
+            .map_err(|source| BuildError::Delay {
+                file: scenario.file.display().to_string(),
+                source,
+            })?;
         Ok(Self {
             plant: build::plant(scenario)?,
             link,

@@ -25,6 +25,17 @@ use crate::lyapunov::{LyapunovError, solve_lyapunov};
 use crate::projection::ProjectionBound;
 use nalgebra::{SMatrix, SVector};
 
+/// Why an adaptive allocation (3-DOF or 14-DOF) could not be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum AdaptiveBuildError {
+    /// The Lyapunov equation of the adaptive law has no usable solution.
+    #[error(transparent)]
+    Lyapunov(#[from] crate::lyapunov::LyapunovError),
+    /// The loop delay of `adaptive.loop_delay` needs a history longer than memory allows.
+    #[error(transparent)]
+    LoopDelay(#[from] crate::delay_line::DelayLineTooLong),
+}
+
 /// Per-element projection bound, tolerance and rate of θ.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Element {

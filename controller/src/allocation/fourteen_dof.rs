@@ -140,7 +140,7 @@ impl AdaptiveFourteenDof {
     pub fn new(
         c: &ControllerConfig,
         vehicle: &VehicleParams,
-    ) -> Result<Self, crate::ControllerBuildError> {
+    ) -> Result<Self, super::adaptive::AdaptiveBuildError> {
         let model = ControllerModel::new(vehicle, Chapter::FourteenDof);
         let b = input_matrix(&model);
         let a = &c.adaptive;
@@ -186,20 +186,12 @@ impl Controller for AdaptiveFourteenDof {
     fn control(&mut self, m: &SensorMeasurement, driver: &DriverRequest) -> PlantInput {
         let dt = self.period;
         let radius = self.model.params.geometry.wheel_radius;
-        let p = self.model.produced(m, driver);
-        // Reorder (F, F_y, M_z, M_y, M_x) into v's order [F_c, M_z, F_yc, M_y, M_x].
-        let produced = SVector::<f64, NV>::from([p[0], p[2], p[1], p[3], p[4]]);
+        let produced = self.model.produced(m, driver).chapter_four();
         self.allocator
             .update(&self.caused.0, &self.caused.1, &produced, dt);
 
         let vc = self.laws.update(&self.model, m, driver, dt);
-        let v = SVector::<f64, NV>::from([
-            vc.traction_force,
-            vc.yaw_moment,
-            vc.lateral_force,
-            vc.pitch_moment,
-            vc.roll_moment,
-        ]);
+        let v = vc.chapter_four();
         let u_bar = self.allocator.allocate(&v);
         let bn = self.b_n(m);
         let mut u = SVector::<f64, NU>::zeros();

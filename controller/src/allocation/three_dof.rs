@@ -6,7 +6,7 @@ use super::adaptive::AdaptiveAllocator;
 use crate::config::{ActuatorLimits, ControllerConfig, Group};
 use crate::model::{Chapter, ControllerModel};
 use crate::virtual_control::VirtualControlLaw;
-use crate::{Controller, DriverRequest, Telemetry};
+use crate::{Controller, DriverRequest, Telemetry, VirtualControl};
 use nalgebra::{SMatrix, SVector};
 use plant::{PlantInput, SensorMeasurement, VehicleParams};
 
@@ -84,7 +84,7 @@ impl AdaptiveThreeDof {
     pub fn new(
         c: &ControllerConfig,
         vehicle: &VehicleParams,
-    ) -> Result<Self, crate::ControllerBuildError> {
+    ) -> Result<Self, super::adaptive::AdaptiveBuildError> {
         let model = ControllerModel::new(vehicle, Chapter::ThreeDof);
         let b = input_matrix(&model);
         let a = &c.adaptive;
@@ -116,13 +116,12 @@ impl Controller for AdaptiveThreeDof {
         let dt = self.period;
         let radius = self.model.params.geometry.wheel_radius;
         // First learn from what the previous command produced (its v and the measurement now).
-        let produced = self.model.produced(m, driver);
-        let produced = SVector::<f64, NV>::new(produced[0], produced[1], produced[2]);
+        let produced = self.model.produced(m, driver).chapter_three();
         self.allocator
             .update(&self.caused.0, &self.caused.1, &produced, dt);
 
         let vc = self.laws.update(&self.model, m, driver, dt);
-        let v = SVector::<f64, NV>::new(vc.traction_force, vc.lateral_force, vc.yaw_moment);
+        let v = vc.chapter_three();
         let u = self.allocator.allocate(&v);
         let mut clipped = u;
         let lim = self.limits;
@@ -137,9 +136,8 @@ impl Controller for AdaptiveThreeDof {
 
         let t = &mut self.telemetry;
         t.yaw_rate_ref = self.laws.yaw_rate_ref;
-        // Telemetry in the common order [F_c, M_z, F_yc, M_y, M_x].
-        t.virtual_demand = [v[0], v[2], v[1], 0.0, 0.0];
-        t.virtual_produced = [produced[0], produced[2], produced[1], 0.0, 0.0];
+        t.virtual_demand = VirtualControl::from_chapter_three(&v).to_array();
+        t.virtual_produced = VirtualControl::from_chapter_three(&produced).to_array();
         t.theta_norm = self.allocator.theta().norm();
         // Actuators in the common layout: steering corrections, wheel torques, suspension.
         t.actuators = [0.0; 12];

@@ -126,24 +126,11 @@ impl Controller for WlsController {
         let brake = [0.25 * driver.brake_torque.max(0.0); 4];
         let t = &mut self.telemetry;
         t.yaw_rate_ref = self.laws.yaw_rate_ref;
-        t.virtual_demand = [
-            vc.traction_force,
-            vc.yaw_moment,
-            vc.lateral_force,
-            vc.pitch_moment,
-            vc.roll_moment,
-        ];
-        let produced = self.model.produced(m, driver);
-        t.virtual_produced = [
-            produced[0],
-            produced[2],
-            produced[1],
-            produced[3],
-            produced[4],
-        ];
+        t.virtual_demand = vc.to_array();
+        t.virtual_produced = self.model.produced(m, driver).to_array();
         match self.model.chapter {
             Chapter::ThreeDof => {
-                let v = SVector::<f64, 3>::new(vc.traction_force, vc.lateral_force, vc.yaw_moment);
+                let v = vc.chapter_three();
                 let limits = [
                     lim.steer,
                     lim.steer,
@@ -167,13 +154,7 @@ impl Controller for WlsController {
                 }
             }
             Chapter::FourteenDof => {
-                let v = SVector::<f64, 5>::from([
-                    vc.traction_force,
-                    vc.yaw_moment,
-                    vc.lateral_force,
-                    vc.pitch_moment,
-                    vc.roll_moment,
-                ]);
+                let v = vc.chapter_four();
                 // B(t) = B_1 B_n(t), with the measured loads floored as the adaptive allocator does.
                 let mq = fourteen_dof::normal_load(&self.model);
                 let mut b = self.b14;

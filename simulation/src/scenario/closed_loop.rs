@@ -3,7 +3,7 @@
 
 use super::delay::Delay;
 use super::events::Event;
-use super::{FieldError, ScenarioError};
+use super::field::FieldError;
 use crate::step::Secrets;
 use controller::{Chapter, ControllerConfig, ControllerKind, LoadedController};
 use plant::ModelKind;
@@ -90,16 +90,11 @@ pub(crate) fn obstacle(o: Option<Obstacle>) -> Result<Option<Obstacle>, FieldErr
 /// Resolves the controller of a scenario: the kind (the scenario's, unless overridden) and the
 /// controller file, which the adaptive and baseline controllers need.
 pub(crate) fn controller(
-    file: &str,
     base: &Path,
     kind: Option<&str>,
     controller_file: Option<&Path>,
-) -> Result<(ControllerKind, Option<PathBuf>, Option<LoadedController>), ScenarioError> {
-    let invalid = |field: &str, reason: String| ScenarioError::Invalid {
-        file: file.to_string(),
-        field: field.to_string(),
-        reason,
-    };
+) -> Result<(ControllerKind, Option<PathBuf>, Option<LoadedController>), FieldError> {
+    let invalid = |field: &str, reason: String| (field.to_string(), reason);
     let kind = match kind {
         None => ControllerKind::None,
         Some(k) => ControllerKind::from_name(k).ok_or_else(|| {

@@ -1,7 +1,7 @@
 //! The scenario's simulated sensor and actuator dead times (`[delay]`), in seconds and in plant
 //! steps; [`crate::link`] runs them.
 
-use super::FieldError;
+use super::field::FieldError;
 use serde::{Deserialize, Serialize};
 
 /// Simulated dead times inside the lock-step ([`crate::link`]).
@@ -93,4 +93,15 @@ pub(crate) fn delay(table: Option<&DelayTable>, step: f64) -> Result<Delay, Fiel
     check_length::<plant::PlantInput>(d.actuator_steps, d.actuator_jitter_steps)
         .map_err(|e| too_long("actuator", e))?;
     Ok(d)
+}
+
+impl Delay {
+    /// The sensor and actuator buses of these delays.
+    pub fn link(&self) -> Result<crate::link::Link, controller::delay_line::DelayLineTooLong> {
+        crate::link::Link::new(
+            (self.sensor_steps, self.sensor_jitter_steps),
+            (self.actuator_steps, self.actuator_jitter_steps),
+            self.seed,
+        )
+    }
 }

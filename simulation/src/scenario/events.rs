@@ -3,7 +3,7 @@
 //! An event acts from the first step whose time t_k = k·step is at or after its `time`. The
 //! controller is never told (SPEC section 5: no oracle).
 
-use super::FieldError;
+use super::field::FieldError;
 use crate::step::Secrets;
 use plant::Effectiveness;
 use plant::signals::WHEELS;

@@ -44,6 +44,7 @@
 pub mod closed_loop;
 pub mod delay;
 pub mod events;
+mod field;
 pub mod profile;
 pub mod resolved;
 
@@ -55,6 +56,7 @@ pub use profile::{Pedal, PedalSegment, Profiles, Steering};
 use controller::{ControllerKind, DriverRequest};
 use delay::DelayTable;
 use events::EventTable;
+use field::{FieldError, invalid};
 use plant::{ModelKind, ParamsError, PlantConfig, TireModel, VehicleParams};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -238,13 +240,6 @@ struct Checked {
     profiles: Profiles,
 }
 
-/// A field and what is wrong with it.
-pub(crate) type FieldError = (String, String);
-
-fn invalid(field: impl Into<String>, reason: impl Into<String>) -> FieldError {
-    (field.into(), reason.into())
-}
-
 fn positive(field: &str, v: f64) -> Result<f64, FieldError> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
@@ -315,11 +310,11 @@ impl Scenario {
         let obstacle = closed_loop::obstacle(raw.obstacle).map_err(invalid)?;
         let delay = delay::delay(raw.delay.as_ref(), raw.step).map_err(invalid)?;
         let (controller, controller_file, loaded) = closed_loop::controller(
-            &name,
             base,
             raw.controller.as_deref(),
             raw.controller_file.as_deref(),
-        )?;
+        )
+        .map_err(invalid)?;
         let checked = Self::check_fields(raw).map_err(invalid)?;
 
         let vehicle = match VehicleParams::from_file(&vehicle_file) {

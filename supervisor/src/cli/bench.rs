@@ -1,7 +1,10 @@
 //! `supervisor bench`: round-trip latencies of the transports and the lock-step; and the hidden
 //! echo process it starts.
 
-use super::{CliError, controls, seconds, wait_strategy};
+use super::controls;
+use super::error::CliError;
+use super::options::seconds;
+use super::options::wait_strategy;
 use crate::tools::bench::{self, BenchError, BenchOptions};
 use clap::Args;
 use simulation::scenario::Scenario;

@@ -2,7 +2,9 @@
 //! started by `run` (and the batch tools with `--processes`), never by hand. They take only the
 //! run's service prefix and how to wait; the scenario comes over the handshake.
 
-use super::{CliError, controls, wait_strategy};
+use super::controls;
+use super::error::CliError;
+use super::options::wait_strategy;
 use clap::Args;
 use runtime::child_side::{ChildOptions, exit_code};
 use runtime::wire::Role;

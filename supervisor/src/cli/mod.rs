@@ -19,21 +19,19 @@
 pub mod bench;
 pub mod child;
 pub mod controls;
+mod error;
 pub mod monitor;
+mod options;
 pub mod plot;
 pub mod replay;
 pub mod run;
 pub mod studies;
 pub mod tire;
 
+pub use error::CliError;
+
 use clap::{Parser, Subcommand};
-use controller::ControllerKind;
-use plant::ParamsError;
-use runtime::channel::{UnknownWaitStrategy, WaitStrategy};
-use simulation::run::RunError;
-use simulation::scenario::ScenarioError;
 use std::io::Write;
-use std::time::Duration;
 
 /// The supervisor of the thesis' vehicle models.
 #[derive(Debug, Parser)]
@@ -84,56 +82,6 @@ pub enum Command {
     BenchEcho(bench::BenchEchoArgs),
 }
 
-/// Why a command failed.
-#[derive(Debug, thiserror::Error)]
-pub enum CliError {
-    /// The tire curve's arguments are not usable.
-    #[error("tire: {0}")]
-    TireArgs(#[from] crate::tools::tire_curve::TireCurveError),
-    /// The vehicle file of `tire --vehicle` is not usable (the error names the file).
-    #[error(transparent)]
-    Vehicle(#[from] ParamsError),
-    /// A command-line value is not usable.
-    #[error("{0}")]
-    Option(String),
-    /// A `--wait` value names no wait strategy.
-    #[error(transparent)]
-    Wait(#[from] UnknownWaitStrategy),
-    /// Standard output could not be written.
-    #[error("cannot write to standard output: {0}")]
-    Stdout(std::io::Error),
-    /// The scenario file is not usable (the error names the file and the field).
-    #[error(transparent)]
-    Scenario(#[from] ScenarioError),
-    /// The run failed (the error says where the partial outputs are).
-    #[error(transparent)]
-    Run(#[from] RunError),
-    /// A replay failed.
-    #[error(transparent)]
-    Replay(#[from] Box<simulation::replay::ReplayError>),
-    /// A comparison failed.
-    #[error(transparent)]
-    Compare(#[from] Box<crate::tools::compare::CompareError>),
-    /// The results could not be made.
-    #[error("results: {0}")]
-    Results(#[from] Box<crate::tools::results::ResultsError>),
-    /// A sensitivity study failed.
-    #[error("sensitivity: {0}")]
-    Sensitivity(#[from] Box<crate::tools::sensitivity::SensitivityError>),
-    /// A figure could not be drawn.
-    #[error("plot: {0}")]
-    Plot(#[from] crate::tools::plot::PlotError),
-    /// The monitor could not attach, or its run went away.
-    #[error("monitor: {0}")]
-    Monitor(#[from] runtime::monitor::MonitorError),
-    /// A child process could not run its role (its message is printed by the child).
-    #[error("{0}")]
-    Child(String),
-    /// A benchmark failed.
-    #[error("bench: {0}")]
-    Bench(#[from] Box<crate::tools::bench::BenchError>),
-}
-
 /// Carries out a parsed command; what the command prints goes to `stdout`.
 pub fn execute(cli: Cli, stdout: &mut dyn Write) -> Result<(), CliError> {
     match cli.command {
@@ -150,34 +98,4 @@ pub fn execute(cli: Cli, stdout: &mut dyn Write) -> Result<(), CliError> {
         Command::ControllerProcess(args) => child::child(args, runtime::wire::Role::Controller),
         Command::BenchEcho(args) => bench::bench_echo(args),
     }
-}
-
-/// Longest duration an option takes [s]: 11 days, beyond any run here.
-const MAX_SECONDS: f64 = 1e6;
-
-/// A duration option: a finite number of seconds from `min` to [`MAX_SECONDS`].
-pub(crate) fn seconds(v: f64, option: &str, min: f64) -> Result<Duration, CliError> {
-    if v.is_finite() && (min..=MAX_SECONDS).contains(&v) {
-        Duration::try_from_secs_f64(v).map_err(|e| CliError::Option(format!("--{option}: {e}")))
-    } else {
-        Err(CliError::Option(format!(
-            "--{option} must be a number of seconds from {min} to {MAX_SECONDS}, got {v}"
-        )))
-    }
-}
-
-/// A controller named on the command line.
-pub(crate) fn controller_kind(name: &str) -> Result<ControllerKind, CliError> {
-    ControllerKind::from_name(name).ok_or_else(|| {
-        let names: Vec<&str> = ControllerKind::ALL.iter().map(|k| k.name()).collect();
-        CliError::Option(format!(
-            "--controller must be one of {}, got \"{name}\"",
-            names.join(", ")
-        ))
-    })
-}
-
-/// A `--wait` value, refused (not defaulted) when it names no strategy.
-pub(crate) fn wait_strategy(text: &str) -> Result<WaitStrategy, CliError> {
-    Ok(text.parse::<WaitStrategy>()?)
 }

@@ -1,6 +1,8 @@
 //! `supervisor monitor`: attach to a running simulation, read-only, and show it; or list them.
 
-use super::{CliError, controls, seconds};
+use super::controls;
+use super::error::CliError;
+use super::options::seconds;
 use clap::Args;
 use runtime::monitor;
 use runtime::wire::{MonitorSample, run_state};

@@ -1,6 +1,6 @@
 //! `supervisor plot`: the thesis' figures of one or more runs, overlaid.
 
-use super::CliError;
+use super::error::CliError;
 use clap::Args;
 use simulation::scenario::Scenario;
 use std::io::Write;

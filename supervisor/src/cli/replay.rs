@@ -1,7 +1,7 @@
 //! `supervisor replay`: a binary trace back into `trace.csv` and `summary.json`, or checked
 //! against a rerun.
 
-use super::CliError;
+use super::error::CliError;
 use clap::Args;
 use std::io::Write;
 use std::path::PathBuf;

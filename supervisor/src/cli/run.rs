@@ -1,6 +1,10 @@
 //! `supervisor run`: one scenario, as three processes (the default) or in this one.
 
-use super::{CliError, controller_kind, controls, seconds, wait_strategy};
+use super::controls;
+use super::error::CliError;
+use super::options::controller_kind;
+use super::options::seconds;
+use super::options::wait_strategy;
 use clap::Args;
 use runtime::monitor::MonitorPublisher;
 use runtime::supervisor::{MultiOptions, run_multi};

@@ -1,7 +1,11 @@
 //! The batch commands: `compare`, `sensitivity` and `results`, in this process or, with
 //! `--processes`, each case as three processes.
 
-use super::{CliError, controller_kind, controls, seconds, wait_strategy};
+use super::controls;
+use super::error::CliError;
+use super::options::controller_kind;
+use super::options::seconds;
+use super::options::wait_strategy;
 use crate::tools::runner::Runner;
 use clap::Args;
 use runtime::supervisor::MultiOptions;

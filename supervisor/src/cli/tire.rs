@@ -1,6 +1,6 @@
 //! `supervisor tire`: a pure-slip magic-formula curve as CSV.
 
-use super::CliError;
+use super::error::CliError;
 use crate::tools::tire_curve::{CurveKind, TireCurve};
 use clap::Args;
 use plant::VehicleParams;

@@ -1,0 +1,10 @@
+//! A field of a file and what is wrong with it: what every check of the scenario returns, and
+//! the scenario turns into an error that names the file too.
+
+/// The dotted path of a field (`steering.period`, `event[1].factor`) and the reason.
+pub(crate) type FieldError = (String, String);
+
+/// A [`FieldError`].
+pub(crate) fn invalid(field: impl Into<String>, reason: impl Into<String>) -> FieldError {
+    (field.into(), reason.into())
+}

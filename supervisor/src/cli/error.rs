@@ -1,0 +1,56 @@
+//! The one error of the command line, whose message is all the user needs.
+
+use plant::ParamsError;
+use runtime::channel::UnknownWaitStrategy;
+use simulation::run::RunError;
+use simulation::scenario::ScenarioError;
+
+/// Why a command failed.
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    /// The tire curve's arguments are not usable.
+    #[error("tire: {0}")]
+    TireArgs(#[from] crate::tools::tire_curve::TireCurveError),
+    /// The vehicle file of `tire --vehicle` is not usable (the error names the file).
+    #[error(transparent)]
+    Vehicle(#[from] ParamsError),
+    /// A command-line value is not usable.
+    #[error("{0}")]
+    Option(String),
+    /// A `--wait` value names no wait strategy.
+    #[error(transparent)]
+    Wait(#[from] UnknownWaitStrategy),
+    /// Standard output could not be written.
+    #[error("cannot write to standard output: {0}")]
+    Stdout(std::io::Error),
+    /// The scenario file is not usable (the error names the file and the field).
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// The run failed (the error says where the partial outputs are).
+    #[error(transparent)]
+    Run(#[from] RunError),
+    /// A replay failed.
+    #[error(transparent)]
+    Replay(#[from] Box<simulation::replay::ReplayError>),
+    /// A comparison failed.
+    #[error(transparent)]
+    Compare(#[from] Box<crate::tools::compare::CompareError>),
+    /// The results could not be made.
+    #[error("results: {0}")]
+    Results(#[from] Box<crate::tools::results::ResultsError>),
+    /// A sensitivity study failed.
+    #[error("sensitivity: {0}")]
+    Sensitivity(#[from] Box<crate::tools::sensitivity::SensitivityError>),
+    /// A figure could not be drawn.
+    #[error("plot: {0}")]
+    Plot(#[from] crate::tools::plot::PlotError),
+    /// The monitor could not attach, or its run went away.
+    #[error("monitor: {0}")]
+    Monitor(#[from] runtime::monitor::MonitorError),
+    /// A child process could not run its role (its message is printed by the child).
+    #[error("{0}")]
+    Child(String),
+    /// A benchmark failed.
+    #[error("bench: {0}")]
+    Bench(#[from] Box<crate::tools::bench::BenchError>),
+}
