@@ -5,7 +5,7 @@
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 /// A child could not be started.
 #[derive(Debug, thiserror::Error)]
@@ -99,10 +99,10 @@ impl ChildProcess {
 
     /// Waits up to `grace` for it to leave by itself, then kills it; reaps it either way.
     pub fn stop(&mut self, grace: Duration) {
-        let deadline = Instant::now() + grace;
-        while self.exited().is_none() && Instant::now() < deadline {
-            std::thread::sleep(Duration::from_millis(1));
-        }
+        let never = std::sync::atomic::AtomicBool::new(false);
+        let _ = crate::liveness::poll_until(grace, Duration::from_millis(1), &never, || {
+            Ok::<_, std::convert::Infallible>(self.exited().map(|_| ()))
+        });
         self.kill();
     }
 

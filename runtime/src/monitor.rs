@@ -30,7 +30,7 @@ use simulation::run::Observer;
 use simulation::scenario::Scenario;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 /// Samples a monitor's queue holds: a monitor polling every 10 ms keeps up with a run that
 /// records 12 800 rows per second; a slower one loses the oldest, never the run's time.
@@ -253,17 +253,24 @@ pub fn list_runs() -> Result<Vec<RunInfo>, MonitorError> {
     for name in monitor_services(&node)? {
         if let Some((_, sub)) = open_run(&node, &name) {
             // History 1: the newest row is there at once (unless the run has not recorded yet).
-            let deadline = Instant::now() + Duration::from_millis(200);
-            while Instant::now() < deadline {
-                if let Ok(Some(s)) = sub.receive() {
+            let never = AtomicBool::new(false);
+            let newest = poll_until(
+                Duration::from_millis(200),
+                Duration::from_millis(5),
+                &never,
+                || {
+                    let Ok(Some(s)) = sub.receive() else {
+                        return Ok::<_, ChannelError>(None);
+                    };
                     let mut last = *s;
                     while let Ok(Some(s)) = sub.receive() {
                         last = *s;
                     }
-                    runs.push(RunInfo::from_sample(name.as_str().to_string(), &last));
-                    break;
-                }
-                std::thread::sleep(Duration::from_millis(5));
+                    Ok(Some(last))
+                },
+            );
+            if let Ok(last) = newest {
+                runs.push(RunInfo::from_sample(name.as_str().to_string(), &last));
             }
         }
     }

@@ -860,6 +860,31 @@ step = 0.0005
     }
 
     #[test]
+    fn a_delay_line_too_long_for_memory_is_refused_by_field_not_aborted() {
+        // 1 s of sensor delay at a 1e-8 s step is 1e8 samples of several hundred bytes: tens of
+        // GB, which an allocation would abort the process for.
+        let text = BASE
+            .replace("duration = 2.0", "duration = 0.5")
+            .replace("step = 0.0005", "step = 1e-8");
+        let err =
+            Scenario::from_toml_str(&format!("{text}[delay]\nsensor = 1.0\n"), &scenario_path())
+                .unwrap_err();
+        match &err {
+            ScenarioError::Invalid { field, reason, .. } => {
+                assert_eq!(field, "delay.sensor");
+                assert!(reason.contains("use a larger step"), "{reason}");
+            }
+            other => panic!("expected an invalid field, got {other:?}"),
+        }
+        let err = Scenario::from_toml_str(
+            &format!("{text}[delay]\nactuator = 1.0\n"),
+            &scenario_path(),
+        )
+        .unwrap_err();
+        assert!(err.to_string().contains("field `delay.actuator`"), "{err}");
+    }
+
+    #[test]
     fn parse_errors_name_the_file() {
         let err = load("colour = \"red\"\n").unwrap_err();
         let msg = err.to_string();
