@@ -21,7 +21,7 @@ use crate::virtual_control::VirtualControlLaw;
 use crate::{Controller, DriverRequest, Telemetry};
 use plant::{PlantInput, SensorMeasurement, VehicleParams};
 
-/// The baseline controller.
+/// The thesis' baseline controller for one chapter (see the module doc for its laws).
 #[derive(Debug, Clone)]
 pub struct Baseline {
     model: ControllerModel,

@@ -19,15 +19,15 @@ pub enum ControllerConfigError {
     /// The file could not be read.
     #[error("{file}: cannot read the controller file: {source}")]
     Io {
-        /// The file.
+        /// The controller file, as named by the user.
         file: String,
-        /// The reason.
+        /// The operating system's reason.
         source: std::io::Error,
     },
     /// Not valid TOML, an unknown or missing key, or a wrong type.
     #[error("{file}: {message}")]
     Parse {
-        /// The file.
+        /// The controller file, as named by the user.
         file: String,
         /// The parser's message with the key and line.
         message: String,
@@ -35,7 +35,7 @@ pub enum ControllerConfigError {
     /// A value is impossible.
     #[error("{file}: field `{field}`: {reason}")]
     Invalid {
-        /// The file.
+        /// The controller file, as named by the user.
         file: String,
         /// Dotted field path.
         field: String,
@@ -45,7 +45,7 @@ pub enum ControllerConfigError {
     /// The controller's own vehicle model file is wrong.
     #[error("{file}: field `vehicle`: {source}")]
     Vehicle {
-        /// The controller file.
+        /// The controller file, as named by the user (`source` names the vehicle file).
         file: String,
         /// The vehicle file's error (it names that file).
         source: plant::ParamsError,
@@ -65,7 +65,7 @@ pub struct SideSlipGuard {
 }
 
 impl SideSlipGuard {
-    /// β_threshold [rad].
+    /// β_threshold \[rad\].
     pub fn threshold(&self) -> f64 {
         let v = self.threshold_reference_speed;
         (10.0 - 7.0 * v * v / (40.0 * 40.0)).max(0.5).to_radians()
@@ -86,26 +86,26 @@ pub struct Reference {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Limits {
-    /// Front steering correction and rear steering angle bound [deg].
+    /// Front steering correction and rear steering angle bound \[deg\].
     pub steer_deg: f64,
     /// Motor torque bound per wheel [N m].
     pub wheel_torque: f64,
     /// Friction share of the torque bound: |T_i| ≤ this · μ N_i R with the measured load.
     pub friction_torque_share: f64,
-    /// Active suspension force bound [N].
+    /// Active suspension force bound \[N\].
     pub suspension_force: f64,
 }
 
 /// The actuator limits in the units the controllers use, shared by all of them.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ActuatorLimits {
-    /// Steering correction and rear steer bound [rad].
+    /// Steering correction and rear steer bound \[rad\].
     pub steer: f64,
     /// Motor torque bound per wheel [N m].
     pub wheel_torque: f64,
     /// μ times the friction share: |T_i| ≤ this · N_i R.
     pub friction: f64,
-    /// Suspension force bound [N].
+    /// Suspension force bound \[N\].
     pub suspension_force: f64,
 }
 
@@ -120,7 +120,7 @@ impl ActuatorLimits {
         }
     }
 
-    /// The torque bound of a wheel carrying `load` [N] with radius `radius` [m]: the motor's,
+    /// The torque bound of a wheel carrying `load` \[N\] with radius `radius` \[m\]: the motor's,
     /// or what friction can transmit if that is less [N m].
     pub fn torque(&self, load: f64, radius: f64) -> f64 {
         self.wheel_torque
@@ -176,7 +176,8 @@ pub struct Groups {
     pub other: Group,
 }
 
-/// The adaptive allocation.
+/// The adaptive allocation's settings: the reference model A_m, the Lyapunov weight Q, whether
+/// θ adapts, the load floor of B_n(t), the known loop delay and θ's groups.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Adaptive {
@@ -188,12 +189,12 @@ pub struct Adaptive {
     pub adapt: bool,
     /// Floor of the tire loads in B_n(t), as a fraction of the static load (14-DOF).
     pub load_floor_fraction: f64,
-    /// The loop's known dead time [s] (sensor plus actuator delay, a whole number of control
+    /// The loop's known dead time \[s\] (sensor plus actuator delay, a whole number of control
     /// periods; 0 by default, as in the thesis): the adaptive law then pairs the allocation
     /// error with the virtual control of the command that caused it, that many periods older.
     #[serde(default)]
     pub loop_delay: f64,
-    /// θ's groups.
+    /// Initial value, projection bound, tolerance and rate of each group of θ's elements.
     pub groups: Groups,
 }
 
@@ -211,9 +212,9 @@ pub enum RearSteerLaw {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Baseline {
-    /// The rear-steer law.
+    /// How the rear wheels are steered: the zero-side-slip gain or a fixed ratio.
     pub rear_steer: RearSteerLaw,
-    /// The ratio of the fixed law.
+    /// K of the fixed law δ_r = K δ_f, within ±1 (used only with the fixed law).
     pub fixed_ratio: f64,
     /// PI on pitch for the active suspension (4.22) [N/rad].
     pub pitch: PiGains,
@@ -221,7 +222,7 @@ pub struct Baseline {
     pub roll: PiGains,
 }
 
-/// A controller file.
+/// The contents of a controller file (`controllers/*.toml`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ControllerConfig {
@@ -230,7 +231,7 @@ pub struct ControllerConfig {
     /// The controller's own model of the car (it may differ from the plant's truth), relative
     /// to the controller file.
     pub vehicle: PathBuf,
-    /// Control period [s].
+    /// Control period \[s\].
     pub period: f64,
     /// Traction PI F_c = PI(F_in − F) (3.1, 4.1) [-].
     pub traction: PiGains,
@@ -246,18 +247,18 @@ pub struct ControllerConfig {
     pub roll: PiGains,
     /// Pitch moment correction M_y = −PI(θ) (4.3) [N m/rad].
     pub pitch: PiGains,
-    /// Actuator limits.
+    /// Actuator limits, in the file's units (degrees for the steering).
     pub limits: Limits,
-    /// The adaptive allocation.
+    /// The adaptive allocation's reference model, adaptation and θ's groups.
     pub adaptive: Adaptive,
-    /// The baseline.
+    /// The baseline controller's rear-steer law and active-suspension PIs.
     pub baseline: Baseline,
 }
 
 /// A loaded controller file with its vehicle model.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LoadedController {
-    /// The file's contents.
+    /// The controller file, parsed and validated.
     pub config: ControllerConfig,
     /// The controller's model of the car.
     pub model: VehicleParams,

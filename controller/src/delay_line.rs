@@ -20,7 +20,7 @@
 //! assert_eq!(out, [0, 0, 1, 2, 3]);
 //! ```
 
-/// The most memory one delay line may take [bytes]: far beyond any delay a study needs (a 1 s
+/// The most memory one delay line may take \[bytes\]: far beyond any delay a study needs (a 1 s
 /// delay of a 500-byte sample at a 0.5 ms step is 1 MB), far below what would exhaust a machine.
 pub const MAX_DELAY_LINE_BYTES: u64 = 1 << 28;
 
@@ -35,7 +35,7 @@ pub const MAX_DELAY_LINE_BYTES: u64 = 1 << 28;
 pub struct DelayLineTooLong {
     /// The ring's length: the delay plus the jitter plus one.
     pub samples: u64,
-    /// The size of one sample [bytes].
+    /// The size of one sample \[bytes\].
     pub sample_bytes: u64,
 }
 

@@ -73,7 +73,7 @@ impl ControllerKind {
         ControllerKind::None,
     ];
 
-    /// Parses a name.
+    /// The kind whose [`Self::name`] is `name`; `None` for an unknown name.
     pub fn from_name(name: &str) -> Option<Self> {
         match name {
             "adaptive" => Some(Self::Adaptive),

@@ -28,11 +28,11 @@ const MIN_MODEL_SPEED: f64 = 2.0;
 pub struct ControllerModel {
     /// Nominal parameters.
     pub params: VehicleParams,
-    /// Which chapter.
+    /// Which chapter's structure the model serves (3-DOF or 14-DOF).
     pub chapter: Chapter,
-    /// Mass the planar equations move: m (3-DOF) or m + 4 m_u (14-DOF) [kg].
+    /// Mass the planar equations move: m (3-DOF) or m + 4 m_u (14-DOF) \[kg\].
     pub mass: f64,
-    /// Static corner loads [N].
+    /// Static corner loads \[N\].
     pub static_loads: [f64; 4],
     /// Lateral tire stiffness per unit load C_α,i [1/rad]: the linear tire's for the 3-DOF
     /// chapter; the magic formula's slope at zero slip and static load for the 14-DOF chapter
@@ -89,7 +89,7 @@ impl ControllerModel {
         )
     }
 
-    /// Aerodynamic drag at the measured speed [N].
+    /// Aerodynamic drag at the measured speed \[N\].
     pub fn drag(&self, vx: f64) -> f64 {
         let p = &self.params;
         0.5 * p.environment.air_density
@@ -101,7 +101,7 @@ impl ControllerModel {
 
     /// F: the traction force the motors achieved, from the measured acceleration: the force that
     /// accelerates the car, plus what drag, rolling resistance, wheel inertia and the driver's
-    /// brakes took [N].
+    /// brakes took \[N\].
     pub fn achieved_traction(&self, m: &SensorMeasurement, driver: &DriverRequest) -> f64 {
         let p = &self.params;
         let radius = p.geometry.wheel_radius;
@@ -121,7 +121,7 @@ impl ControllerModel {
 
     /// Lateral force and yaw moment the linear model attributes to the state and the driver's
     /// front steering δ_in, with the measured loads: Σ C_α,i N_i (δ_in,i − (V_y + x_i r)/V_x)
-    /// and the same weighted by x_i [N], [N m].
+    /// and the same weighted by x_i \[N\], [N m].
     pub fn state_and_driver_forces(&self, m: &SensorMeasurement, front_steer: f64) -> (f64, f64) {
         let g = &self.params.geometry;
         let vx = m.vx.abs().max(MIN_MODEL_SPEED);

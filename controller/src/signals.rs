@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
     type_name("vdyn::controller::DriverRequest@1")
 )]
 pub struct DriverRequest {
-    /// δ_in: road-wheel angle of the front wheels the driver steers [rad].
+    /// δ_in: road-wheel angle of the front wheels the driver steers \[rad\].
     pub front_steer: f64,
     /// Total drive torque at the wheels the pedal asks for [N m]; F_in = this / R.
     pub drive_torque: f64,
@@ -44,8 +44,8 @@ pub struct Telemetry {
     pub virtual_produced: [f64; 5],
     /// ‖θ‖_F (0 for controllers without θ).
     pub theta_norm: f64,
-    /// The allocated actuators: steering corrections Δδ_1, Δδ_2 and rear angles δ_3, δ_4 [rad],
-    /// wheel torques T_1..T_4 [N m], suspension forces f_1..f_4 [N].
+    /// The allocated actuators: steering corrections Δδ_1, Δδ_2 and rear angles δ_3, δ_4 \[rad\],
+    /// wheel torques T_1..T_4 [N m], suspension forces f_1..f_4 \[N\].
     pub actuators: [f64; 12],
 }
 
@@ -55,11 +55,11 @@ pub struct Telemetry {
 /// [`Self::chapter_four`]) and telemetry and traces in the one order of [`Self::to_array`].
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct VirtualControl {
-    /// F_c: traction force [N].
+    /// F_c: traction force \[N\].
     pub traction_force: f64,
     /// M_z: yaw moment correction [N m].
     pub yaw_moment: f64,
-    /// F_yc: lateral force correction [N].
+    /// F_yc: lateral force correction \[N\].
     pub lateral_force: f64,
     /// M_y: pitch moment correction [N m].
     pub pitch_moment: f64,

@@ -31,7 +31,7 @@ pub struct VirtualControlLaw {
     last_side_slip: Option<f64>,
     /// r_ref of the last update [rad/s].
     pub yaw_rate_ref: f64,
-    /// F, the traction force estimated as achieved at the last update [N].
+    /// F, the traction force estimated as achieved at the last update \[N\].
     pub achieved_force: f64,
 }
 

@@ -66,7 +66,7 @@ impl FourteenDof {
         }
     }
 
-    /// The vehicle parameters.
+    /// The vehicle parameters the model was built with.
     pub fn params(&self) -> &VehicleParams {
         &self.p
     }
@@ -87,7 +87,7 @@ impl FourteenDof {
         x
     }
 
-    /// Tire load N_i of corner i for unsprung height `zu` and road height `zr` [N].
+    /// Tire load N_i of corner i for unsprung height `zu` and road height `zr` \[N\].
     #[inline]
     pub fn tire_load(&self, i: usize, zu: f64, zr: f64) -> f64 {
         (self.static_loads[i] + self.p.suspension.tire_stiffness(i) * (zr - zu)).max(0.0)

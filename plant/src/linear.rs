@@ -41,18 +41,18 @@ pub struct LinearModel<const N: usize, const M: usize> {
     pub a: SMatrix<f64, N, N>,
     /// B = ∂f/∂u.
     pub b: SMatrix<f64, N, M>,
-    /// Per-wheel (longitudinal, lateral) tire stiffnesses at the operating point [N], [N/rad],
+    /// Per-wheel (longitudinal, lateral) tire stiffnesses at the operating point \[N\], [N/rad],
     /// for reporting tire forces.
     stiffness: [[f64; 2]; WHEELS],
-    /// Tire loads at the operating point [N].
+    /// Tire loads at the operating point \[N\].
     loads: [f64; WHEELS],
     /// Tire vertical stiffness per wheel (0 for the 3-DOF model) [N/m].
     tire_vertical: [f64; WHEELS],
     wheel_radius: f64,
     speed: f64,
-    /// Longitudinal positions of the contact points.
+    /// x_i: longitudinal positions of the contact points in the body frame \[m\].
     x_pos: [f64; WHEELS],
-    /// Lateral positions of the contact points.
+    /// y_i: lateral positions of the contact points in the body frame \[m\].
     y_pos: [f64; WHEELS],
 }
 

@@ -6,7 +6,7 @@ use crate::signals::{TireState, WHEELS};
 /// powertrain's torque split and the brake's limit. Held constant over a step.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Actuation {
-    /// δ_i [rad].
+    /// δ_i \[rad\].
     pub steer: [f64; WHEELS],
     /// cos δ_i, computed once per step.
     pub cos_steer: [f64; WHEELS],
@@ -16,9 +16,9 @@ pub struct Actuation {
     pub wheel_torque: [f64; WHEELS],
     /// Brake torque on each wheel, ≥ 0 [N m].
     pub brake_torque: [f64; WHEELS],
-    /// Active suspension force [N].
+    /// Active suspension force \[N\].
     pub suspension_force: [f64; WHEELS],
-    /// Road height under each wheel [m].
+    /// Road height under each wheel \[m\].
     pub road_height: [f64; WHEELS],
 }
 

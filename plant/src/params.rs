@@ -53,15 +53,15 @@ pub enum ParamsError {
 pub struct VehicleParams {
     /// A name for reports.
     pub name: String,
-    /// Masses.
+    /// m and m_u \[kg\].
     pub mass: Mass,
-    /// Moments of inertia.
+    /// I_x, I_y, I_z and I_w \[kg m²\].
     pub inertia: Inertia,
-    /// Body and wheel geometry.
+    /// a, L, w, h and R \[m\].
     pub geometry: Geometry,
     /// Gravity, air and road.
     pub environment: Environment,
-    /// Aerodynamic drag.
+    /// C_d and A_f of the aerodynamic drag.
     pub aero: Aero,
     /// Springs and dampers of the vertical model.
     pub suspension: Suspension,
@@ -75,17 +75,17 @@ pub struct VehicleParams {
     pub low_speed: LowSpeed,
 }
 
-/// Masses.
+/// The body's mass and each corner's unsprung mass.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Mass {
-    /// m: sprung (body) mass [kg]. The 3-DOF model moves m; the 14-DOF model moves m + 4 m_u.
+    /// m: sprung (body) mass \[kg\]. The 3-DOF model moves m; the 14-DOF model moves m + 4 m_u.
     pub sprung: f64,
-    /// m_u: unsprung mass of each corner [kg].
+    /// m_u: unsprung mass of each corner \[kg\].
     pub unsprung: f64,
 }
 
-/// Moments of inertia.
+/// Moments of inertia of the body (roll, pitch), of the car (yaw) and of one wheel (spin).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Inertia {
@@ -99,36 +99,36 @@ pub struct Inertia {
     pub wheel: f64,
 }
 
-/// Geometry.
+/// Where the centre of gravity and the wheels are, and the wheel size; all in metres.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Geometry {
-    /// a: distance from the centre of gravity to the front axle [m].
+    /// a: distance from the centre of gravity to the front axle \[m\].
     pub cg_to_front_axle: f64,
-    /// L: wheelbase [m]; b = L − a.
+    /// L: wheelbase \[m\]; b = L − a.
     pub wheelbase: f64,
-    /// w: track width [m].
+    /// w: track width \[m\].
     pub track: f64,
-    /// h: height of the centre of gravity [m].
+    /// h: height of the centre of gravity \[m\].
     pub cg_height: f64,
-    /// R: wheel radius [m].
+    /// R: wheel radius \[m\].
     pub wheel_radius: f64,
 }
 
 impl Geometry {
-    /// a [m].
+    /// a: distance from the centre of gravity to the front axle \[m\] (`cg_to_front_axle`).
     pub fn a(&self) -> f64 {
         self.cg_to_front_axle
     }
-    /// b = L − a [m].
+    /// b = L − a \[m\].
     pub fn b(&self) -> f64 {
         self.wheelbase - self.cg_to_front_axle
     }
-    /// Longitudinal position x_i of contact point i in the body frame [m] (a, a, −b, −b).
+    /// Longitudinal position x_i of contact point i in the body frame \[m\] (a, a, −b, −b).
     pub fn x(&self, i: usize) -> f64 {
         if i < 2 { self.a() } else { -self.b() }
     }
-    /// Lateral position y_i of contact point i in the body frame [m] (+w/2 left, −w/2 right).
+    /// Lateral position y_i of contact point i in the body frame \[m\] (+w/2 left, −w/2 right).
     pub fn y(&self, i: usize) -> f64 {
         if i.is_multiple_of(2) {
             0.5 * self.track
@@ -146,7 +146,7 @@ pub struct Environment {
     pub gravity: f64,
     /// ρ: air density [kg/m³].
     pub air_density: f64,
-    /// Q: road slope [rad], positive uphill.
+    /// Q: road slope \[rad\], positive uphill.
     pub road_slope: f64,
 }
 
@@ -156,7 +156,7 @@ pub struct Environment {
 pub struct Aero {
     /// C_d [-].
     pub drag_coefficient: f64,
-    /// A_f [m²].
+    /// A_f \[m²\].
     pub frontal_area: f64,
 }
 
@@ -205,7 +205,8 @@ impl Suspension {
     }
 }
 
-/// Tire parameters.
+/// The tire models: the linear tire (3-DOF, linearized 14-DOF) and the two magic-formula
+/// curves (14-DOF).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Tire {
@@ -266,7 +267,7 @@ pub struct LongitudinalMf {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LateralMf {
-    /// F_z0: nominal load [N].
+    /// F_z0: nominal load \[N\].
     pub nominal_load: f64,
     /// pcy1: shape factor.
     pub pcy1: f64,
@@ -557,18 +558,18 @@ impl VehicleParams {
         Ok(())
     }
 
-    /// b = L − a [m].
+    /// b = L − a \[m\].
     pub fn b(&self) -> f64 {
         self.geometry.b()
     }
 
-    /// m + 4 m_u: the mass the 14-DOF planar equations move [kg].
+    /// m + 4 m_u: the mass the 14-DOF planar equations move \[kg\].
     pub fn total_mass(&self) -> f64 {
         self.mass.sprung + 4.0 * self.mass.unsprung
     }
 
     /// Static corner loads of the 14-DOF model, N_f = m g b/(2L) + m_u g, N_r = m g a/(2L) + m_u g
-    /// (C.1 lines 44-45), in wheel order [N]. They sum to (m + 4 m_u) g.
+    /// (C.1 lines 44-45), in wheel order \[N\]. They sum to (m + 4 m_u) g.
     pub fn static_loads(&self) -> [f64; 4] {
         let g = self.environment.gravity;
         let l = self.geometry.wheelbase;
@@ -577,7 +578,8 @@ impl VehicleParams {
         [nf, nf, nr, nr]
     }
 
-    /// Static corner loads of the 3-DOF model (no unsprung masses), m g b/(2L) and m g a/(2L) [N].
+    /// Static corner loads of the 3-DOF model (no unsprung masses) \[N\]: m g b/(2L) at the front
+    /// wheels, m g a/(2L) at the rear.
     pub fn static_loads_three_dof(&self) -> [f64; 4] {
         let g = self.environment.gravity;
         let l = self.geometry.wheelbase;

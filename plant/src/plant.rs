@@ -61,11 +61,11 @@ impl ModelKind {
 /// How the plant is built and stepped.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlantConfig {
-    /// The model.
+    /// Which vehicle model runs: 3-DOF, 14-DOF, or a linearization of either.
     pub model: ModelKind,
     /// Tire law of the nonlinear 14-DOF model.
     pub tire_model: TireModel,
-    /// Step period: the plant advances this much per [`Plant::step`] [s].
+    /// Step period: the plant advances this much per [`Plant::step`] \[s\].
     pub step: f64,
     /// RK4 sub-steps per step.
     pub sub_steps: u32,
@@ -103,7 +103,7 @@ pub enum PlantBuildError {
          h·λ = {product:.2} > {limit}): use at least {needed} sub-steps, or raise {remedy}"
     )]
     Unstable {
-        /// The sub-step [s].
+        /// h = step / sub_steps \[s\].
         sub_step_s: f64,
         /// Which dynamics limit it.
         mode: &'static str,
@@ -133,9 +133,9 @@ pub enum StepFailure {
          diverged, or the inputs are beyond what the model describes)"
     )]
     OutOfRange {
-        /// The state's name.
+        /// The state's name (see [`crate::signals::STATE_NAMES`]).
         variable: &'static str,
-        /// Its value.
+        /// The value it reached, beyond ±`limit`.
         value: f64,
         /// The bound it crossed.
         limit: f64,
@@ -148,7 +148,7 @@ pub enum StepFailure {
 pub struct StepError {
     /// The index of the step that failed.
     pub step: u64,
-    /// Simulated time at the start of the failed step [s].
+    /// Simulated time at the start of the failed step \[s\].
     pub time: f64,
     /// What went wrong, naming the state variable.
     pub source: StepFailure,
@@ -179,7 +179,7 @@ pub struct Effectiveness {
     pub steer: [f64; WHEELS],
     /// Drive torque: the torque that acts is this times the commanded torque.
     pub wheel_torque: [f64; WHEELS],
-    /// Active suspension force.
+    /// Active suspension: the force that acts is this times the commanded force.
     pub suspension: [f64; WHEELS],
 }
 
@@ -299,7 +299,7 @@ impl Plant {
         self.step_index
     }
 
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub fn time(&self) -> f64 {
         self.time
     }

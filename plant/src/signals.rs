@@ -16,7 +16,7 @@ use iceoryx2_bb_derive_macros::ZeroCopySend;
 use iceoryx2_bb_elementary_traits::zero_copy_send::ZeroCopySend;
 use serde::{Deserialize, Serialize};
 
-/// Number of wheels.
+/// Number of wheels: the length of every per-wheel array (1 FL, 2 FR, 3 RL, 4 RR).
 pub const WHEELS: usize = 4;
 
 /// What the plant is commanded at one step: driver and actuator inputs and the road.
@@ -28,7 +28,7 @@ pub const WHEELS: usize = 4;
     type_name("vdyn::plant::PlantInput@1")
 )]
 pub struct PlantInput {
-    /// δ_i: road-wheel steering angles, positive to the left [rad].
+    /// δ_i: road-wheel steering angles, positive to the left \[rad\].
     pub steer: [f64; WHEELS],
     /// T_i: per-wheel drive torque (in-wheel motors), positive forward [N m].
     pub wheel_torque: [f64; WHEELS],
@@ -37,9 +37,9 @@ pub struct PlantInput {
     pub central_torque: f64,
     /// T_bi: brake torque per wheel, opposing the wheel's rotation, ≥ 0 [N m].
     pub brake_torque: [f64; WHEELS],
-    /// f_i: active suspension forces, pushing the body up and the wheel down [N].
+    /// f_i: active suspension forces, pushing the body up and the wheel down \[N\].
     pub suspension_force: [f64; WHEELS],
-    /// z_ri: road height under each wheel, from the static level, positive up [m].
+    /// z_ri: road height under each wheel, from the static level, positive up \[m\].
     pub road_height: [f64; WHEELS],
 }
 
@@ -54,7 +54,7 @@ pub struct PlantInput {
 pub struct SensorMeasurement {
     /// Step index the measurement belongs to.
     pub step: u64,
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub time: f64,
     /// V_x: longitudinal speed in the body frame [m/s].
     pub vx: f64,
@@ -72,19 +72,19 @@ pub struct SensorMeasurement {
     pub roll_acceleration: f64,
     /// θ̈: pitch acceleration (a differentiated gyro signal) [rad/s²].
     pub pitch_acceleration: f64,
-    /// β = atan2(V_y, V_x): side slip [rad].
+    /// β = atan2(V_y, V_x): side slip \[rad\].
     pub side_slip: f64,
-    /// φ: roll angle, positive lifting the left side [rad].
+    /// φ: roll angle, positive lifting the left side \[rad\].
     pub roll: f64,
     /// φ̇ [rad/s].
     pub roll_rate: f64,
-    /// θ: pitch angle, positive nose down [rad].
+    /// θ: pitch angle, positive nose down \[rad\].
     pub pitch: f64,
     /// θ̇ [rad/s].
     pub pitch_rate: f64,
     /// ω_i: wheel spin speeds [rad/s].
     pub wheel_speed: [f64; WHEELS],
-    /// N_i: tire loads (load-sensing hubs or an estimator) [N].
+    /// N_i: tire loads (load-sensing hubs or an estimator) \[N\].
     pub tire_load: [f64; WHEELS],
 }
 
@@ -149,15 +149,15 @@ pub mod idx {
     type_name("vdyn::plant::TireState@1")
 )]
 pub struct TireState {
-    /// F_xi: longitudinal tire force in the wheel frame [N].
+    /// F_xi: longitudinal tire force in the wheel frame \[N\].
     pub fx: [f64; WHEELS],
-    /// F_yi: lateral tire force in the wheel frame [N].
+    /// F_yi: lateral tire force in the wheel frame \[N\].
     pub fy: [f64; WHEELS],
-    /// N_i = F_zi: tire load [N].
+    /// N_i = F_zi: tire load \[N\].
     pub fz: [f64; WHEELS],
     /// κ_i: longitudinal slip ratio [-] (0 in the 3-DOF model, which has no wheel spin).
     pub slip_ratio: [f64; WHEELS],
-    /// α_i: slip angle [rad].
+    /// α_i: slip angle \[rad\].
     pub slip_angle: [f64; WHEELS],
     /// a_x = V̇_x − V_y r [m/s²].
     pub ax: f64,
@@ -181,26 +181,26 @@ pub struct TireState {
     type_name("vdyn::plant::TruthState@1")
 )]
 pub struct TruthState {
-    /// Step index.
+    /// Step index k: the steps taken so far, as in [`SensorMeasurement::step`].
     pub step: u64,
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub time: f64,
     /// The state in the common layout ([`STATE_NAMES`]); states a model does not have are 0.
     pub state: [f64; STATE_LEN],
     /// Tire forces, loads, slips and accelerations.
     pub tires: TireState,
-    /// Steering angles that acted [rad].
+    /// Steering angles that acted \[rad\].
     pub steer: [f64; WHEELS],
     /// Drive torque that acted on each wheel [N m].
     pub wheel_torque: [f64; WHEELS],
     /// Brake torque that acted on each wheel (after clipping) [N m].
     pub brake_torque: [f64; WHEELS],
-    /// Active suspension force that acted [N].
+    /// Active suspension force that acted \[N\].
     pub suspension_force: [f64; WHEELS],
 }
 
 impl TruthState {
-    /// β = atan2(V_y, V_x) [rad].
+    /// β = atan2(V_y, V_x) \[rad\].
     pub fn side_slip(&self) -> f64 {
         self.state[idx::VY].atan2(self.state[idx::VX])
     }

@@ -49,12 +49,12 @@ impl ThreeDof {
         }
     }
 
-    /// The vehicle parameters.
+    /// The vehicle parameters the model was built with.
     pub fn params(&self) -> &VehicleParams {
         &self.p
     }
 
-    /// Corner loads for body-frame accelerations (a_x, a_y) (SPEC section 3's load transfer) [N].
+    /// Corner loads for body-frame accelerations (a_x, a_y) (SPEC section 3's load transfer) \[N\].
     pub fn loads(&self, ax: f64, ay: f64) -> [f64; WHEELS] {
         let p = &self.p;
         let (m, g, h) = (p.mass.sprung, p.environment.gravity, p.geometry.cg_height);

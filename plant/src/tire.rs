@@ -28,15 +28,15 @@
 use crate::params::{Curvature, LateralMf, LongitudinalMf, Tire};
 
 /// Loads below this are treated as this for the coefficients (which divide by F_z); the force is
-/// then scaled by the real (clipped at zero) load, so a lifted wheel makes no force [N].
+/// then scaled by the real (clipped at zero) load, so a lifted wheel makes no force \[N\].
 pub const MIN_COEFFICIENT_LOAD: f64 = 1.0;
 
-/// Longitudinal and lateral tire force in the wheel frame [N].
+/// Longitudinal and lateral tire force in the wheel frame \[N\].
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct TireForce {
-    /// F_x along the wheel's heading [N].
+    /// F_x along the wheel's heading \[N\].
     pub longitudinal: f64,
-    /// F_y perpendicular to the wheel's heading, positive to the left [N].
+    /// F_y perpendicular to the wheel's heading, positive to the left \[N\].
     pub lateral: f64,
 }
 
@@ -83,7 +83,7 @@ impl<'a> MagicFormula<'a> {
         }
     }
 
-    /// The longitudinal curve at load `fz` [N].
+    /// The longitudinal curve at load `fz` \[N\].
     pub fn longitudinal_curve(&self, fz: f64) -> LongitudinalCurve {
         let p = self.lon;
         let load = fz.max(MIN_COEFFICIENT_LOAD);
@@ -103,7 +103,7 @@ impl<'a> MagicFormula<'a> {
         }
     }
 
-    /// The lateral curve at load `fz` [N].
+    /// The lateral curve at load `fz` \[N\].
     pub fn lateral_curve(&self, fz: f64) -> LateralCurve {
         let p = self.lat;
         let load = fz.max(MIN_COEFFICIENT_LOAD);
@@ -136,8 +136,8 @@ impl<'a> MagicFormula<'a> {
         }
     }
 
-    /// Combined-slip tire force at slip ratio `kappa` [-], slip angle `alpha` [rad] and load `fz`
-    /// [N], before grip factors (see the module doc for the method).
+    /// Combined-slip tire force at slip ratio `kappa` [-], slip angle `alpha` \[rad\] and load `fz`
+    /// \[N\], before grip factors (see the module doc for the method).
     pub fn force(&self, kappa: f64, alpha: f64, fz: f64) -> TireForce {
         if fz <= 0.0 {
             return TireForce::default();
@@ -175,25 +175,25 @@ pub fn combined(lon: &LongitudinalCurve, lat: &LateralCurve, kappa: f64, alpha: 
 }
 
 impl LongitudinalCurve {
-    /// F_x0 at slip ratio `kappa` (a ratio, not percent) [N].
+    /// F_x0 at slip ratio `kappa` (a ratio, not percent) \[N\].
     #[inline]
     pub fn force(&self, kappa: f64) -> f64 {
         let k = 100.0 * kappa + self.sh;
         let phi = (1.0 - self.e) * k + (self.e / self.b) * (self.b * k).atan();
         self.scale * (self.d * (self.c * (self.b * phi).atan()).sin() + self.sv)
     }
-    /// The peak force D (plus S_v) [N].
+    /// The peak force D (plus S_v) \[N\].
     pub fn peak(&self) -> f64 {
         self.scale * (self.d + self.sv)
     }
-    /// The slope at zero slip, BCD, per unit slip ratio [N].
+    /// The slope at zero slip, BCD, per unit slip ratio \[N\].
     pub fn slope(&self) -> f64 {
         self.scale * self.b * self.c * self.d * 100.0
     }
 }
 
 impl LateralCurve {
-    /// F_y0 at slip angle `alpha` [rad] [N].
+    /// F_y0 at slip angle `alpha` \[rad\] \[N\].
     #[inline]
     pub fn force(&self, alpha: f64) -> f64 {
         let e = if alpha >= 0.0 { self.e_pos } else { self.e_neg };
@@ -206,7 +206,7 @@ impl LateralCurve {
         };
         self.scale * self.d * (self.c * arg.atan()).sin()
     }
-    /// The peak force D [N].
+    /// The peak force D \[N\].
     pub fn peak(&self) -> f64 {
         self.scale * self.d
     }

@@ -26,7 +26,7 @@ pub enum PinError {
     Refused {
         /// The core asked for.
         cpu: usize,
-        /// Why.
+        /// The operating system's reason.
         source: std::io::Error,
     },
 }

@@ -108,7 +108,7 @@ pub enum RecvError {
     PeerGone {
         /// Which peer.
         peer: Role,
-        /// How it went.
+        /// Whether it died or exited.
         how: liveness::Gone,
     },
     /// Nothing arrived in time although every peer is alive.
@@ -116,7 +116,7 @@ pub enum RecvError {
     Timeout {
         /// Whose answer was awaited.
         peer: Role,
-        /// The timeout [s].
+        /// How long the receive waited \[s\].
         timeout_s: f64,
     },
     /// Ctrl-C.

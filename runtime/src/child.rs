@@ -13,7 +13,7 @@ use std::time::Duration;
 pub struct SpawnError {
     /// What the child is ("plant", "bench-echo").
     pub what: String,
-    /// The program.
+    /// The executable that was to run as the child.
     pub program: PathBuf,
     /// The operating system's reason.
     pub source: std::io::Error,
@@ -89,7 +89,7 @@ impl ChildProcess {
         self.reaped
     }
 
-    /// " (it ended: <status>)" if it has ended, for a message; else nothing.
+    /// `" (it ended: <status>)"` if it has ended, for a message; else nothing.
     pub fn exit_note(&mut self) -> String {
         match self.exited() {
             Some(status) => format!(" (it ended: {status})"),

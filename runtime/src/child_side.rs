@@ -23,7 +23,7 @@ pub const FOREVER: Duration = Duration::from_secs(u64::MAX / 4);
 pub struct ChildOptions {
     /// The run's service prefix.
     pub prefix: String,
-    /// How to wait.
+    /// How to wait for its peers (`--wait`).
     pub wait: WaitStrategy,
     /// How long to wait for a peer's answer before calling it hung.
     pub timeout: Duration,

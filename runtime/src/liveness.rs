@@ -45,7 +45,7 @@ pub enum LivenessError {
     Gone {
         /// Which peer.
         peer: Role,
-        /// How it went.
+        /// Whether it died or exited.
         how: Gone,
     },
     /// iceoryx2 could not read the node's state.

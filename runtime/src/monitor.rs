@@ -136,7 +136,7 @@ pub struct RunInfo {
     pub service: String,
     /// The scenario's name.
     pub scenario: String,
-    /// The controller.
+    /// The controller's name.
     pub controller: String,
     /// The output directory (absolute).
     pub out_dir: PathBuf,
@@ -173,7 +173,7 @@ pub enum MonitorError {
         "no running simulation{which} found within {seconds} s (start one with `supervisor run`)"
     )]
     NotFound {
-        /// " writing to <dir>", or nothing.
+        /// `" writing to <dir>"` when the monitor looked for one output directory, else nothing.
         which: String,
         /// How long the monitor looked.
         seconds: f64,
@@ -181,17 +181,17 @@ pub enum MonitorError {
     /// Several simulations run and none was chosen.
     #[error("{count} simulations are running; choose one with --out <dir>:\n{list}")]
     Ambiguous {
-        /// How many.
+        /// How many simulations are running.
         count: usize,
-        /// One line each.
+        /// One line per running simulation: its scenario, controller and output directory.
         list: String,
     },
     /// The run's supervisor went away without saying the run ended.
     #[error("the supervisor of {scenario} (pid {pid}) went away without ending the run (killed?)")]
     SupervisorGone {
-        /// The scenario.
+        /// The run's scenario name.
         scenario: String,
-        /// Its pid.
+        /// The supervisor's process id.
         pid: u32,
     },
 }
@@ -203,7 +203,7 @@ pub struct Monitor {
     subscriber: Subscriber<Svc, MonitorSample, ()>,
     /// The run's supervisor, whose death (even by SIGKILL) ends the monitor.
     publisher: Option<UniqueNodeId>,
-    /// The run.
+    /// The run it is attached to, as its samples describe it.
     pub info: RunInfo,
 }
 

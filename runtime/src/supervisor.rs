@@ -56,9 +56,9 @@ pub enum RuntimeError {
     Version {
         /// Which child.
         role: Role,
-        /// Its version.
+        /// The version the child announced in its [`Hello`].
         theirs: u32,
-        /// Ours.
+        /// This supervisor's [`WIRE_VERSION`].
         ours: u32,
     },
     /// A child did not connect.
@@ -66,7 +66,7 @@ pub enum RuntimeError {
     Connect {
         /// Which child.
         role: Role,
-        /// The timeout [s].
+        /// How long it was waited for: [`CONNECT_TIMEOUT`] in whole seconds.
         seconds: u64,
         /// How it ended, if it did.
         exit: String,

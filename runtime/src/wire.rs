@@ -1,6 +1,6 @@
 //! The wire contract between the supervisor, the plant process and the controller process:
 //! fixed-size `#[repr(C)]` samples sent by loan over iceoryx2 publish-subscribe services, each
-//! carrying the index of the step it belongs to, and the names of the services.
+//! carrying the index of the step it belongs to.
 //!
 //! Services of a run, all under a per-run prefix (`vdyn/<pid>-<counter>-<nanos>`), so any number
 //! of runs (and parallel tests) live side by side; their names and sample types are in one place,
@@ -130,7 +130,7 @@ pub struct Hello {
     pub version: u32,
     /// The child's process id.
     pub pid: u32,
-    /// Zero.
+    /// Always 0: rounds the sample up to 16 bytes.
     pub reserved: u32,
 }
 
@@ -145,7 +145,7 @@ pub struct StepSample {
     pub kind: u32,
     /// 1 when the controller computes at this step (every control period), else 0.
     pub control: u32,
-    /// t_k = k·step [s].
+    /// t_k = k·step \[s\].
     pub time: f64,
     /// The driver's request at t_k.
     pub driver: DriverRequest,
@@ -164,11 +164,12 @@ pub struct MeasurementSample {
     pub step: u64,
     /// [`Kind::Step`] or [`Kind::Stop`].
     pub kind: u32,
-    /// Zero.
+    /// Always 0: fills the 4 bytes before the 8-byte-aligned `measurement` that would otherwise
+    /// be padding.
     pub reserved: u32,
-    /// The measurement.
+    /// What the sensors measure, as the sensor bus delivers it (all the controller sees).
     pub measurement: SensorMeasurement,
-    /// The driver's request.
+    /// The driver's request that came over the sensor bus with `measurement`.
     pub driver: DriverRequest,
 }
 
@@ -179,17 +180,18 @@ pub struct MeasurementSample {
 pub struct CommandSample {
     /// Step index k.
     pub step: u64,
-    /// [`Kind::Step`].
+    /// Always [`Kind::Step`]: the controller answers only steps.
     pub kind: u32,
-    /// Zero.
+    /// Always 0: fills the 4 bytes before the 8-byte-aligned `input` that would otherwise be
+    /// padding.
     pub reserved: u32,
-    /// The actuator command.
+    /// The actuator command for step k, held by the plant until the next control step.
     pub input: PlantInput,
-    /// What the controller computed.
+    /// What the controller computed for this command, recorded with the truth.
     pub telemetry: Telemetry,
 }
 
-/// Longest error message a truth sample carries [bytes].
+/// Longest error message a truth sample carries \[bytes\].
 pub const MESSAGE_LEN: usize = 480;
 
 /// Plant → supervisor: the truth after step k.
@@ -263,9 +265,9 @@ pub mod run_state {
     pub const STOPPED: u32 = 2;
 }
 
-/// Longest scenario name in a monitor sample [bytes].
+/// Longest scenario name in a monitor sample \[bytes\].
 pub const NAME_LEN: usize = 64;
-/// Longest output directory in a monitor sample [bytes].
+/// Longest output directory in a monitor sample \[bytes\].
 pub const PATH_LEN: usize = 512;
 
 /// Supervisor → monitors: one recorded trace row, published as it is written to `trace.csv`,
@@ -286,7 +288,8 @@ pub struct MonitorSample {
     pub controller_len: u32,
     /// Bytes of `out_dir` in use.
     pub out_dir_len: u32,
-    /// Zero.
+    /// Always 0: fills the 4 bytes before the 8-byte-aligned `truth` that would otherwise be
+    /// padding.
     pub reserved: u32,
     /// The truth of the row.
     pub truth: TruthState,

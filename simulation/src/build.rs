@@ -11,7 +11,7 @@ pub enum BuildError {
     /// The plant refused the scenario's settings.
     #[error("{file}: the plant cannot be built with these settings (fields {fields}): {source}")]
     Plant {
-        /// The scenario file.
+        /// The scenario file, as named by the user.
         file: String,
         /// The scenario's fields that the plant's complaint is about.
         fields: &'static str,
@@ -21,7 +21,7 @@ pub enum BuildError {
     /// The controller could not be built.
     #[error("{file}: field `controller_file`: {source}")]
     Controller {
-        /// The scenario file.
+        /// The scenario file, as named by the user.
         file: String,
         /// The controller's reason.
         source: ControllerBuildError,
@@ -29,9 +29,9 @@ pub enum BuildError {
     /// A simulated delay needs more memory than a delay line may take.
     #[error("{file}: field `delay`: {source}")]
     Delay {
-        /// The scenario file.
+        /// The scenario file, as named by the user.
         file: String,
-        /// Why.
+        /// The line's length and sample size, which exceed the memory a line may take.
         source: controller::delay_line::DelayLineTooLong,
     },
 }
@@ -44,7 +44,7 @@ fn build_fields(e: &PlantBuildError) -> &'static str {
     }
 }
 
-/// The scenario's plant.
+/// Builds the scenario's plant; an error names the scenario fields it is about.
 pub fn plant(scenario: &Scenario) -> Result<Plant, BuildError> {
     Plant::new(&scenario.vehicle, &scenario.plant_config()).map_err(|source| BuildError::Plant {
         file: scenario.file.display().to_string(),

@@ -4,9 +4,9 @@
 //! - [`rng`]: the seeded generator of every draw (jitter, sensitivity noise).
 //! - [`step`]: the step interface ([`step::StepRequest`], [`step::Secrets`],
 //!   [`step::Stepper`]): a leaf that the loop, the recording and every stepper share.
+//! - [`link`]: the simulated sensor and actuator buses (dead time and jitter).
 //! - [`scenario`]: the scenario file, validated (errors name the file and the field): driver
 //!   profiles, events, delays, the controller file, and the resolved run as bytes.
-//! - [`link`]: the simulated sensor and actuator buses (dead time and jitter).
 //! - [`build`]: a scenario's plant and controller.
 //! - [`plant_side`]: the plant's side of one step, written once for the in-process run and the
 //!   plant process.

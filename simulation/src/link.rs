@@ -5,9 +5,9 @@
 //! A real chassis controller reads its sensors over a bus and drives its actuators through
 //! their own electronics; both add dead time, and dead time is what an adaptive law with a fast
 //! reference model is most sensitive to. The delays are counted in plant steps and live inside
-//! the handshake (in [`crate::plant_side::PlantSide`], the one plant-side step that the plant process and the
-//! in-process run share), so a delayed run is
-//! as deterministic as any other: the same scenario gives the same bits whatever the timing.
+//! the lock-step (in [`crate::plant_side::PlantSide`], the one plant-side step that the plant
+//! process and the in-process run share), so a delayed run is as deterministic as any other:
+//! the same scenario gives the same bits whatever the timing.
 //!
 //! - Sensor: what the controller reads at step k (the measurement and the driver's request, the
 //!   sensor bus) is what the bus carried at step k − n_s; before step n_s it is the step-0

@@ -32,9 +32,9 @@ pub enum ReplayError {
          rebuild that run, so it is not replayed"
     )]
     Modified {
-        /// The binary trace.
+        /// The binary trace, as named by the user.
         file: String,
-        /// How it was changed.
+        /// How the scenario was changed, as its header records it.
         how: String,
     },
     /// The rerun differs from the recording.

@@ -66,7 +66,7 @@ pub enum RunError {
     /// The output directory could not be created.
     #[error("{dir}: cannot create the output directory: {source}")]
     OutputDir {
-        /// The directory.
+        /// The output directory, as given to the run.
         dir: String,
         /// The operating system's reason.
         source: std::io::Error,
@@ -80,15 +80,15 @@ pub enum RunError {
          {summary} has completed = false"
     )]
     Step {
-        /// The scenario file.
+        /// The scenario file, as named by the user.
         file: String,
         /// What stopped it, naming the step.
         message: String,
         /// Rows written to the trace.
         rows: u64,
-        /// The trace file.
+        /// The path of `trace.csv` in the output directory.
         trace: String,
-        /// The summary file.
+        /// The path of `summary.json` in the output directory.
         summary: String,
     },
 }
@@ -100,7 +100,7 @@ pub struct RunReport {
     pub summary: Summary,
     /// What went to `timing.json`.
     pub timing: Timing,
-    /// The output directory.
+    /// The directory the outputs were written to, as given to the run.
     pub out_dir: PathBuf,
 }
 

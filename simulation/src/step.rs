@@ -32,7 +32,7 @@ impl Default for Secrets {
 pub struct StepRequest {
     /// The step index k.
     pub step: u64,
-    /// t_k = k·h [s].
+    /// t_k = k·h \[s\].
     pub time: f64,
     /// The driver's request at t_k.
     pub driver: DriverRequest,

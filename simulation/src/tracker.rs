@@ -7,7 +7,7 @@
 //! it at the car's actual speed: Ẋ_ref = V cos ψ_ref, Ẏ_ref = V sin ψ_ref. So it is the path the
 //! driver asked for, driven at the speed the car really has.
 //! - `lateral_deviation`: the car's offset from the reference position, across the reference
-//!   heading, −sin ψ_ref (X − X_ref) + cos ψ_ref (Y − Y_ref) [m].
+//!   heading, −sin ψ_ref (X − X_ref) + cos ψ_ref (Y − Y_ref) \[m\].
 //! - `yaw_rate_rms_error`: √(mean (r − r_ref)²) over the whole run [rad/s].
 //! - `spun`: |β| above 15° at any time, or the heading more than 45° off ψ_ref.
 //! - `obstacle_cleared`: no contact point of the car (the four wheels at (x_i, y_i)) ever inside
@@ -18,9 +18,9 @@ use controller::ControllerModel;
 use plant::signals::{STATE_LEN, WHEELS, idx};
 use plant::{ModelKind, TruthState, VehicleParams};
 
-/// Side slip above which a car has spun [rad] (15°).
+/// Side slip above which a car has spun \[rad\] (15°).
 pub const SPIN_SIDE_SLIP: f64 = 15.0 * std::f64::consts::PI / 180.0;
-/// Heading error above which a car has spun [rad] (45°).
+/// Heading error above which a car has spun \[rad\] (45°).
 pub const SPIN_HEADING: f64 = 45.0 * std::f64::consts::PI / 180.0;
 
 /// The driver's reference and the measures of how well the car followed it.
@@ -32,21 +32,22 @@ pub struct Tracker {
     obstacle: Option<Obstacle>,
     /// r_ref at the last observation [rad/s].
     pub yaw_rate_ref: f64,
-    /// ψ_ref [rad].
+    /// ψ_ref \[rad\].
     pub yaw_ref: f64,
-    /// X_ref [m].
+    /// X_ref \[m\].
     pub x_ref: f64,
-    /// Y_ref [m].
+    /// Y_ref \[m\].
     pub y_ref: f64,
-    /// The last lateral deviation [m].
+    /// The last lateral deviation \[m\].
     pub lateral_deviation: f64,
     sum_sq: f64,
     samples: u64,
-    /// max |lateral deviation| [m].
+    /// max |lateral deviation| \[m\].
     pub max_lateral_deviation: f64,
-    /// max |ψ − ψ_ref| [rad].
+    /// max |ψ − ψ_ref| \[rad\].
     pub max_heading_error: f64,
-    /// Whether the car spun.
+    /// Whether the car has spun: |β| above [`SPIN_SIDE_SLIP`] or the heading error above
+    /// [`SPIN_HEADING`] at some observation.
     pub spun: bool,
     hit: bool,
 }

@@ -15,7 +15,10 @@ fn shipped() -> Vec<Scenario> {
             out.push(Scenario::from_file(&path).unwrap_or_else(|e| panic!("{e}")));
         }
     }
-    assert!(out.len() >= 11, "the eight thesis cases and three model checks");
+    assert!(
+        out.len() >= 11,
+        "the eight thesis cases and three model checks"
+    );
     out
 }
 

@@ -1,5 +1,6 @@
-//! `supervisor`: prints tire curves and runs scenarios (see README.md). The work is in the
-//! library; this only parses the command line, prints the error and sets the exit code.
+//! `supervisor`: runs scenarios and the tools built on them (see README.md, and `--help` for
+//! the commands). The work is in the library; this only parses the command line, prints the
+//! error and sets the exit code.
 
 use clap::Parser;
 use std::io::Write;

@@ -20,7 +20,7 @@ pub const NV: usize = 5;
 /// Allocated actuators of the 14-DOF chapter.
 pub const NU: usize = 12;
 
-/// m_q = m g/4 + m_u g: the normalising load of B_1 (C.3's `qm`) [N].
+/// m_q = m g/4 + m_u g: the normalising load of B_1 (C.3's `qm`) \[N\].
 pub fn normal_load(model: &ControllerModel) -> f64 {
     let p = &model.params;
     p.mass.sprung * p.environment.gravity / 4.0 + p.mass.unsprung * p.environment.gravity

@@ -29,7 +29,7 @@ pub const FORMAT_VERSION: u32 = 1;
 /// What a binary trace is of.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Header {
-    /// [`MAGIC`].
+    /// Always [`MAGIC`]: what marks the file as a binary trace.
     pub magic: [u8; 8],
     /// [`FORMAT_VERSION`] of the recording program.
     pub wire_version: u32,
@@ -67,38 +67,29 @@ pub enum Record {
     End {
         /// Whether every step completed.
         completed: bool,
-        /// Why not.
+        /// Why the run stopped early (`summary.json`'s `error`), `None` when it completed.
         error: Option<String>,
     },
 }
 
 /// Why a binary trace could not be written or read.
+// Variant fields are named for what they hold (the file's path, the reason it failed); each
+// variant's doc and message say the rest.
+#[allow(missing_docs)]
 #[derive(Debug, thiserror::Error)]
 pub enum BinaryError {
     /// The file could not be opened or created.
     #[error("{path}: {source}")]
     Io {
-        /// The file.
         path: String,
-        /// Why.
         source: std::io::Error,
     },
     /// Encoding failed (a full disk...).
     #[error("{path}: cannot write: {message}")]
-    Encode {
-        /// The file.
-        path: String,
-        /// Why.
-        message: String,
-    },
+    Encode { path: String, message: String },
     /// Not a binary trace, or damaged.
     #[error("{path}: not a readable binary trace: {message}")]
-    Decode {
-        /// The file.
-        path: String,
-        /// Why.
-        message: String,
-    },
+    Decode { path: String, message: String },
 }
 
 fn config() -> bincode::config::Configuration {

@@ -25,10 +25,10 @@ use hdrhistogram::Histogram;
 use serde::Serialize;
 use std::time::Duration;
 
-/// Longest latency the histogram resolves [ns]; longer samples are clamped to it.
+/// Longest latency the histogram resolves \[ns\]; longer samples are clamped to it.
 const MAX_NS: u64 = 100_000_000_000;
 
-/// A histogram of durations.
+/// An HDR histogram of durations, 1 ns to 100 s at three significant digits (module doc).
 #[derive(Debug, Clone)]
 pub struct LatencyHistogram {
     histogram: Histogram<u64>,
@@ -78,23 +78,23 @@ impl LatencyHistogram {
     }
 }
 
-/// Percentiles of a latency histogram [µs].
+/// Percentiles of a latency histogram \[µs\].
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
 pub struct Latency {
     /// Samples recorded.
     pub samples: u64,
-    /// Mean [µs].
+    /// Mean \[µs\].
     pub mean_us: f64,
-    /// Median [µs].
+    /// Median \[µs\].
     pub p50_us: f64,
-    /// 90th percentile [µs].
+    /// 90th percentile \[µs\].
     pub p90_us: f64,
-    /// 99th percentile [µs].
+    /// 99th percentile \[µs\].
     pub p99_us: f64,
-    /// 99.9th percentile [µs].
+    /// 99.9th percentile \[µs\].
     pub p999_us: f64,
-    /// 99.99th percentile [µs].
+    /// 99.99th percentile \[µs\].
     pub p9999_us: f64,
-    /// Longest [µs].
+    /// Longest \[µs\].
     pub max_us: f64,
 }

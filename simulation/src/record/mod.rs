@@ -24,22 +24,21 @@ pub const SUMMARY_FILE: &str = "summary.json";
 pub const TIMING_FILE: &str = "timing.json";
 
 /// Why an output file could not be written.
+// Variant fields are named for what they hold (the file's path, the operating system's reason);
+// each variant's doc and message say the rest.
+#[allow(missing_docs)]
 #[derive(Debug, thiserror::Error)]
 pub enum RecordError {
     /// The file could not be created.
     #[error("{path}: cannot create the file: {source}")]
     Create {
-        /// The file.
         path: String,
-        /// The operating system's reason.
         source: std::io::Error,
     },
     /// Writing or flushing failed (a full disk, a removed directory...).
     #[error("{path}: cannot write: {source}")]
     Write {
-        /// The file.
         path: String,
-        /// The operating system's reason.
         source: std::io::Error,
     },
 }

@@ -177,9 +177,9 @@ pub struct Summary {
     pub final_yaw_deg: f64,
     /// Path length of the centre of gravity \[m\].
     pub distance: f64,
-    /// min speed [m/s].
+    /// min √(V_x² + V_y²) over the run [m/s].
     pub min_speed: f64,
-    /// max speed [m/s].
+    /// max √(V_x² + V_y²) over the run [m/s].
     pub max_speed: f64,
     /// max |Y| \[m\].
     pub max_abs_lateral_position: f64,
@@ -211,7 +211,8 @@ pub struct Summary {
     pub max_tire_load_wheel: usize,
     /// Whether a wheel left the ground (a load of 0 N) at some step.
     pub wheel_lift: bool,
-    /// The controller (`adaptive`, `baseline`, `none`).
+    /// The controller (`adaptive`, `baseline`, `none`, or a comparator: `adaptive_frozen`,
+    /// `wls`, `baseline_fixed`).
     pub controller: String,
     /// The controller file, or `null`.
     pub controller_file: Option<String>,
@@ -244,25 +245,25 @@ pub struct Summary {
 /// The closed-loop part of a summary.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LoopFacts {
-    /// Controller name.
+    /// The controller's name ([`controller::ControllerKind::name`]).
     pub controller: String,
-    /// Controller file.
+    /// The controller file's path, `None` without one.
     pub controller_file: Option<String>,
     /// Whether θ adapted.
     pub adaptation: bool,
-    /// Spun.
+    /// Whether the car spun ([`crate::tracker::Tracker::spun`]).
     pub spun: bool,
     /// Yaw-rate RMS error [rad/s].
     pub yaw_rate_rms_error: f64,
-    /// Max lateral deviation [m].
+    /// Max lateral deviation \[m\].
     pub max_lateral_deviation_m: f64,
-    /// Max heading error [rad].
+    /// max |ψ − ψ_ref| \[rad\] (the summary gives it in degrees).
     pub max_abs_heading_error: f64,
-    /// Obstacle cleared.
+    /// Whether the car stayed clear of the obstacle; `None` without one.
     pub obstacle_cleared: Option<bool>,
-    /// Final ‖θ‖.
+    /// ‖θ‖ at the end of the run (0 without θ).
     pub final_theta_norm: f64,
-    /// Events applied.
+    /// How many of the scenario's events acted.
     pub events_applied: usize,
     /// The simulated delays.
     pub delay: crate::scenario::Delay,

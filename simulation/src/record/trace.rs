@@ -94,23 +94,23 @@ pub const LOOP_COLUMNS: [&str; 33] = [
 /// reference, what the controller demanded and allocated, and how far the run has got.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct LoopRow {
-    /// The driver's request over the step (δ_in [rad], drive and brake torque [N m]).
+    /// The driver's request over the step (δ_in \[rad\], drive and brake torque [N m]).
     pub driver: DriverRequest,
     /// r_ref (3.2) [rad/s].
     pub yaw_rate_ref: f64,
-    /// ψ_ref [rad].
+    /// ψ_ref \[rad\].
     pub yaw_ref: f64,
-    /// X_ref [m].
+    /// X_ref \[m\].
     pub x_ref: f64,
-    /// Y_ref [m].
+    /// Y_ref \[m\].
     pub y_ref: f64,
-    /// The car's offset from the reference position, across the reference heading [m].
+    /// The car's offset from the reference position, across the reference heading \[m\].
     pub lateral_deviation: f64,
     /// The virtual control demanded, [F_c, M_z, F_yc, M_y, M_x] [N, N m, N, N m, N m].
     pub virtual_demand: [f64; 5],
     /// The virtual control estimated as produced by the actuators, same order.
     pub virtual_produced: [f64; 5],
-    /// The allocated actuators: Δδ_1, Δδ_2, δ_3, δ_4 [rad], T_1..T_4 [N m], f_1..f_4 [N].
+    /// The allocated actuators: Δδ_1, Δδ_2, δ_3, δ_4 \[rad\], T_1..T_4 [N m], f_1..f_4 \[N\].
     pub actuators: [f64; 12],
     /// ‖θ‖_F (0 for controllers without θ).
     pub theta_norm: f64,
@@ -266,7 +266,7 @@ impl<W: Write> TraceWriter<W> {
         }
     }
 
-    /// The trace file.
+    /// Where the trace is written (the path given to [`Self::create`]).
     pub fn path(&self) -> &Path {
         &self.path
     }

@@ -10,22 +10,23 @@ use plant::ModelKind;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-/// A box the car must not touch: x in [x_min, x_max], y in [y_min, y_max] (global frame) [m].
+/// A box the car must not touch: x in [x_min, x_max], y in [y_min, y_max], all in metres in the
+/// global frame (that of X and Y in the trace); no wheel's contact point may enter it.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Obstacle {
-    /// [m].
+    /// The box's smallest x.
     pub x_min: f64,
-    /// [m].
+    /// The box's largest x, more than `x_min`.
     pub x_max: f64,
-    /// [m].
+    /// The box's smallest y.
     pub y_min: f64,
-    /// [m].
+    /// The box's largest y, more than `y_min`.
     pub y_max: f64,
 }
 
 impl Obstacle {
-    /// [x_min, x_max, y_min, y_max] [m].
+    /// [x_min, x_max, y_min, y_max] \[m\].
     pub fn bounds(&self) -> [f64; 4] {
         [self.x_min, self.x_max, self.y_min, self.y_max]
     }
@@ -34,11 +35,12 @@ impl Obstacle {
 /// The closed-loop part of a scenario.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LoopSpec {
-    /// The controller.
+    /// Which controller closes the loop: the scenario's `controller` or its command-line
+    /// override; `none` when neither names one.
     pub controller: ControllerKind,
     /// The controller file, resolved against the scenario's directory.
     pub controller_file: Option<PathBuf>,
-    /// The loaded controller file.
+    /// The controller file and its vehicle model, loaded once (`None` without a file).
     pub loaded: Option<LoadedController>,
     /// Events in time order.
     pub events: Vec<Event>,

@@ -23,7 +23,7 @@ pub struct Delay {
     pub sensor_jitter_steps: u64,
     /// Actuator jitter in plant steps.
     pub actuator_jitter_steps: u64,
-    /// Seed of the jitter.
+    /// Seed of the jitter's generator (`delay.seed`, 1 by default).
     pub seed: u64,
 }
 

@@ -26,7 +26,7 @@ pub enum Actuator {
 pub enum EventKind {
     /// The actuators of `wheels` act with `factor` times their command.
     Effectiveness {
-        /// The actuator.
+        /// Which of the wheels' actuators the factor scales.
         actuator: Actuator,
         /// Which wheels (1..4).
         wheels: [bool; WHEELS],
@@ -37,9 +37,9 @@ pub enum EventKind {
     Grip {
         /// Which wheels (1..4).
         wheels: [bool; WHEELS],
-        /// Longitudinal grip factor.
+        /// The new longitudinal grip factor, in [0, 2] (1 is nominal).
         longitudinal: Option<f64>,
-        /// Lateral grip factor.
+        /// The new lateral grip factor, in [0, 2] (1 is nominal).
         lateral: Option<f64>,
     },
 }
@@ -47,9 +47,9 @@ pub enum EventKind {
 /// An event at a time.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Event {
-    /// When [s].
+    /// When it acts \[s\], within the run: from the first step whose t_k is at or after it.
     pub time: f64,
-    /// What.
+    /// What it changes: an actuator's effectiveness or the road's grip.
     pub kind: EventKind,
 }
 

@@ -4,7 +4,7 @@
 /// The dotted path of a field (`steering.period`, `event[1].factor`) and the reason.
 pub(crate) type FieldError = (String, String);
 
-/// A [`FieldError`].
+/// The [`FieldError`] of a field's dotted path and the reason.
 pub(crate) fn invalid(field: impl Into<String>, reason: impl Into<String>) -> FieldError {
     (field.into(), reason.into())
 }

@@ -81,7 +81,7 @@ pub enum ScenarioError {
     /// Not valid TOML, an unknown or missing key, or a value of the wrong type.
     #[error("{file}: {message}")]
     Parse {
-        /// The scenario file.
+        /// The scenario file, as named by the user.
         file: String,
         /// The TOML parser's message, which names the key and shows the line.
         message: String,
@@ -89,7 +89,7 @@ pub enum ScenarioError {
     /// A value is out of range or does not fit the rest of the scenario.
     #[error("{file}: field `{field}`: {reason}")]
     Invalid {
-        /// The scenario file.
+        /// The scenario file, as named by the user.
         file: String,
         /// The dotted path of the field, as written in the file (`steering.period`,
         /// `pedal[1].end`).
@@ -103,7 +103,7 @@ pub enum ScenarioError {
          path is taken from the scenario file's directory)"
     )]
     VehicleUnreadable {
-        /// The scenario file.
+        /// The scenario file, as named by the user.
         file: String,
         /// The vehicle file, resolved against the scenario's directory.
         vehicle: String,
@@ -113,9 +113,9 @@ pub enum ScenarioError {
     /// The vehicle file is not valid; its own error names the vehicle file and its field.
     #[error("{source} (the vehicle of {file})")]
     Vehicle {
-        /// The scenario file.
+        /// The scenario file, as named by the user.
         file: String,
-        /// The vehicle file's error.
+        /// The vehicle file's error, which names that file and the field.
         source: ParamsError,
     },
 }
@@ -193,13 +193,13 @@ pub struct Scenario {
     pub file: PathBuf,
     /// A name for reports.
     pub name: String,
-    /// The vehicle model.
+    /// Which plant model runs; it also decides the controller's chapter ([`chapter`]).
     pub model: ModelKind,
     /// The tire law of the 14-DOF model (the magic formula unless the file says otherwise).
     pub tire_model: TireModel,
     /// The vehicle file, resolved against the scenario's directory.
     pub vehicle_file: PathBuf,
-    /// The vehicle.
+    /// The vehicle's parameters, loaded from `vehicle_file`: the plant's truth.
     pub vehicle: VehicleParams,
     /// Initial forward speed [m/s].
     pub initial_speed: f64,
@@ -215,9 +215,9 @@ pub struct Scenario {
     pub linearization_speed: Option<f64>,
     /// Number of plant steps, round(duration/step).
     pub steps: u64,
-    /// The driver's inputs.
+    /// The driver's steering and pedal profiles.
     pub profiles: Profiles,
-    /// The controller, the events and the obstacle.
+    /// The controller, the events, the obstacle and the simulated delays.
     pub closed_loop: LoopSpec,
     /// How the scenario differs from its file, when changed in memory (a sensitivity study, a
     /// delay set by a caller): such a run cannot be replayed from the file, and its binary trace
@@ -403,7 +403,8 @@ impl Scenario {
     }
 
     /// Plant steps per control period: the controller file's period, or 1 for the driver
-    /// alone (whose request then reaches the plant at every step, as in an open-loop run).
+    /// alone (the `none` controller, or no controller file), whose request then reaches the
+    /// plant at every step.
     pub fn control_ratio(&self) -> u64 {
         match (&self.closed_loop.loaded, self.closed_loop.controller) {
             (_, ControllerKind::None) | (None, _) => 1,

@@ -34,19 +34,19 @@ pub enum Steering {
     Sine {
         /// A \[rad\], positive steers left first.
         amplitude: f64,
-        /// \[s\].
+        /// When the sine begins \[s\].
         start: f64,
-        /// \[s\], > 0.
+        /// Its period \[s\], > 0.
         period: f64,
     },
     /// 0 before `start`, then a linear ramp over `ramp` seconds (0: a jump) to `amplitude`,
     /// held.
     Step {
-        /// \[rad\].
+        /// The angle held after the ramp \[rad\].
         amplitude: f64,
-        /// \[s\].
+        /// When the ramp begins \[s\].
         start: f64,
-        /// \[s\], ≥ 0.
+        /// How long the ramp lasts \[s\], ≥ 0.
         ramp: f64,
     },
 }
@@ -95,9 +95,9 @@ impl Steering {
 /// A pedal segment, active on [start, end).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PedalSegment {
-    /// \[s\].
+    /// When the segment begins to act \[s\].
     pub start: f64,
-    /// \[s\]; `f64::INFINITY` for "until the end of the run".
+    /// When it stops acting \[s\]; `f64::INFINITY` for "until the end of the run".
     pub end: f64,
     /// Total brake torque, split evenly over the four wheels [N m], ≥ 0.
     pub brake_torque: f64,
@@ -125,7 +125,7 @@ impl Pedal {
         Self { segments }
     }
 
-    /// The segments.
+    /// The segments, in the order given (a scenario's: as written in its file).
     pub fn segments(&self) -> &[PedalSegment] {
         &self.segments
     }
@@ -141,7 +141,7 @@ impl Pedal {
     }
 }
 
-/// All driver inputs of an open-loop run.
+/// All driver inputs of a run, with or without a controller.
 #[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Profiles {
     /// Front road-wheel angle.

@@ -21,7 +21,7 @@
 
 use super::Scenario;
 
-/// The largest resolved run a process accepts [bytes]: a scenario with its vehicle and controller
+/// The largest resolved run a process accepts \[bytes\]: a scenario with its vehicle and controller
 /// is a few kilobytes; thousands of events stay far below this.
 pub const MAX_RESOLVED_BYTES: usize = 16 << 20;
 
@@ -42,12 +42,12 @@ pub enum ResolvedError {
     /// More bytes than [`MAX_RESOLVED_BYTES`].
     #[error("the resolved run is {len} bytes, more than the limit of {MAX_RESOLVED_BYTES}")]
     TooLarge {
-        /// How many bytes.
+        /// The resolved run's length in bytes.
         len: usize,
     },
 }
 
-/// The scenario as bytes.
+/// The scenario as CBOR bytes, refused when longer than [`MAX_RESOLVED_BYTES`].
 pub fn encode(scenario: &Scenario) -> Result<Vec<u8>, ResolvedError> {
     let mut out = Vec::with_capacity(8192);
     ciborium::into_writer(scenario, &mut out).map_err(|e| ResolvedError::Encode(e.to_string()))?;

@@ -11,6 +11,9 @@ use runtime::wire::Role;
 use std::time::Duration;
 
 /// Arguments of the child processes.
+// The docs below are also the --help text (clap), where [..] marks units and defaults, not
+// links: rustdoc must not resolve them, and escaping them would show in the help.
+#[allow(rustdoc::broken_intra_doc_links)]
 #[derive(Debug, Args)]
 pub struct ChildArgs {
     /// The run's service prefix.

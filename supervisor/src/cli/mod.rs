@@ -42,7 +42,8 @@ pub struct Cli {
     pub command: Command,
 }
 
-/// The commands.
+/// The subcommands, one module each; the hidden ones are the child processes of a
+/// multi-process run and of `bench`.
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Print a pure-slip magic-formula tire curve as CSV (`slip,force`) on stdout.

@@ -6,7 +6,7 @@ use controller::ControllerKind;
 use runtime::channel::WaitStrategy;
 use std::time::Duration;
 
-/// Longest duration an option takes [s]: 11 days, beyond any run here.
+/// Longest duration an option takes \[s\]: 11 days, beyond any run here.
 const MAX_SECONDS: f64 = 1e6;
 
 /// A duration option: a finite number of seconds from `min` to [`MAX_SECONDS`].

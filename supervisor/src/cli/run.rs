@@ -15,6 +15,9 @@ use std::io::Write;
 use std::path::PathBuf;
 
 /// Arguments of `supervisor run`.
+// The docs below are also the --help text (clap), where [..] marks units and defaults, not
+// links: rustdoc must not resolve them, and escaping them would show in the help.
+#[allow(rustdoc::broken_intra_doc_links)]
 #[derive(Debug, Args)]
 pub struct RunArgs {
     /// The scenario file (TOML; see README.md, "Scenario file reference").

@@ -13,6 +13,9 @@ use std::io::Write;
 use std::path::PathBuf;
 
 /// Where a batch runs its cases (`--processes`).
+// The docs below are also the --help text (clap), where [..] marks units and defaults, not
+// links: rustdoc must not resolve them, and escaping them would show in the help.
+#[allow(rustdoc::broken_intra_doc_links)]
 #[derive(Debug, Clone, Args)]
 pub struct ProcessArgs {
     /// Run each case as three processes (plant and controller receive the case as it is in
@@ -60,6 +63,9 @@ pub struct CompareArgs {
 }
 
 /// Arguments of `supervisor results`.
+// The docs below are also the --help text (clap), where [..] marks units and defaults, not
+// links: rustdoc must not resolve them, and escaping them would show in the help.
+#[allow(rustdoc::broken_intra_doc_links)]
 #[derive(Debug, Args)]
 pub struct ResultsArgs {
     /// Output directory (compare/, appendix_b/, dead_time/ and results.md in it).
@@ -80,6 +86,9 @@ pub struct ResultsArgs {
 }
 
 /// Arguments of `supervisor sensitivity`.
+// The docs below are also the --help text (clap), where [..] marks units and defaults, not
+// links: rustdoc must not resolve them, and escaping them would show in the help.
+#[allow(rustdoc::broken_intra_doc_links)]
 #[derive(Debug, Args)]
 pub struct SensitivityArgs {
     /// Scenario files.

@@ -96,7 +96,7 @@ pub struct Ping {
     pub seq: u64,
     /// [`kind::ROUND_TRIP`] or [`kind::STOP`].
     pub kind: u32,
-    /// Zero.
+    /// Always 0: completes the 16-byte header before `payload`.
     pub reserved: u32,
     /// Filler to [`PING_BYTES`].
     pub payload: [u8; PING_BYTES - 16],
@@ -109,9 +109,9 @@ pub struct Ping {
 pub struct Pong {
     /// The ping's sequence number.
     pub seq: u64,
-    /// [`kind::ROUND_TRIP`].
+    /// Always [`kind::ROUND_TRIP`]: an echo answers only round trips.
     pub kind: u32,
-    /// Zero.
+    /// Always 0: completes the 16-byte header before `payload`.
     pub reserved: u32,
     /// Filler to [`PONG_BYTES`] (the ping's first bytes).
     pub payload: [u8; PONG_BYTES - 16],
@@ -210,7 +210,7 @@ pub enum BenchError {
         transport: &'static str,
         /// The ping's sequence number.
         sent: u64,
-        /// The answer's.
+        /// The sequence number of the answer that came.
         got: u64,
     },
     /// Ctrl-C.
@@ -219,7 +219,7 @@ pub enum BenchError {
     /// The temporary directory could not be made.
     #[error("{dir}: cannot create a temporary directory: {source}")]
     TempDir {
-        /// The directory.
+        /// The temporary directory that could not be created.
         dir: String,
         /// The operating system's reason.
         source: std::io::Error,
@@ -786,7 +786,7 @@ pub enum EchoOptions {
     Iceoryx2 {
         /// The run's service prefix.
         prefix: String,
-        /// How to wait.
+        /// How to wait for pings (`--wait`).
         wait: WaitStrategy,
     },
     /// Answer over the UNIX socket at this path.

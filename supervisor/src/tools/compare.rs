@@ -2,11 +2,13 @@
 //!
 //! For each scenario and each controller (the adaptive allocation, its comparators with θ
 //! frozen and with weighted least squares, the baseline with the (4.20) gain and with a fixed
-//! ratio, and the driver alone) it runs the scenario in-process, keeps its outputs under
+//! ratio, and the driver alone) it runs the scenario (in this process, or as three processes
+//! with `--processes`: [`super::runner`]), keeps its outputs under
 //! `<out>/<scenario>/<controller>/`, and prints a Markdown table of the measures of
-//! `summary.json` and the wall time per step (also as `<out>/compare.csv`). Runs are deterministic, so the table is too, but
-//! for the time column. The thesis' figures of each scenario, the adaptive allocation against
-//! the baseline and the driver alone, go to `<out>/<scenario>/figures/` ([`crate::plot`]).
+//! `summary.json` and the wall time per step (also as `<out>/compare.csv`). Runs are
+//! deterministic, so the table is too, but for the time column. The thesis' figures of each
+//! scenario, the adaptive allocation against the baseline and the driver alone, go to
+//! `<out>/<scenario>/figures/` ([`super::plot`]).
 
 use super::runner::Runner;
 use controller::ControllerKind;
@@ -16,6 +18,9 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// Why a comparison failed.
+// Variant fields are named for what they hold (the directory, the file, the reason); each
+// variant's doc and message say the rest.
+#[allow(missing_docs)]
 #[derive(Debug, thiserror::Error)]
 pub enum CompareError {
     /// A scenario is not usable.
@@ -26,7 +31,6 @@ pub enum CompareError {
     Run {
         /// The controller that was running.
         controller: &'static str,
-        /// What went wrong.
         source: Box<RunError>,
     },
     /// A figure could not be drawn.
@@ -34,23 +38,13 @@ pub enum CompareError {
     Plot(#[from] super::plot::PlotError),
     /// The output directory could not be created.
     #[error("{dir}: cannot create the output directory: {source}")]
-    OutputDir {
-        /// The directory.
-        dir: String,
-        /// Why.
-        source: std::io::Error,
-    },
+    OutputDir { dir: String, source: std::io::Error },
     /// The table could not be written.
     #[error("cannot write the table: {0}")]
     Write(#[from] std::io::Error),
     /// `compare.csv` could not be written.
     #[error("{file}: cannot write: {source}")]
-    Csv {
-        /// The file.
-        file: String,
-        /// Why.
-        source: csv::Error,
-    },
+    Csv { file: String, source: csv::Error },
 }
 
 /// The outcome table as CSV in the output directory (one header row; the wall time is the only
@@ -82,21 +76,21 @@ pub struct Row {
     pub scenario: String,
     /// Controller name.
     pub controller: &'static str,
-    /// Spun.
+    /// Whether the car spun (`summary.json`'s `spun`).
     pub spun: bool,
-    /// max |β| [deg].
+    /// max |β| \[deg\].
     pub max_side_slip_deg: f64,
     /// Yaw-rate RMS error [rad/s].
     pub yaw_rate_rms_error: f64,
-    /// Max lateral deviation [m].
+    /// Max lateral deviation \[m\].
     pub max_lateral_deviation_m: f64,
-    /// Obstacle cleared.
+    /// Whether the car stayed clear of the obstacle; `None` without one.
     pub obstacle_cleared: Option<bool>,
-    /// max |φ| [deg].
+    /// max |φ| \[deg\].
     pub max_roll_deg: f64,
     /// Final speed [m/s].
     pub final_speed: f64,
-    /// Wall time per plant step [µs] (not deterministic).
+    /// Wall time per plant step \[µs\] (not deterministic).
     pub wall_us_per_step: f64,
 }
 

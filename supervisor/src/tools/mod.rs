@@ -6,7 +6,7 @@
 //!   studies and the dead-time study; the README's whole Results section in one command.
 //! - [`plot`]: the thesis' figures as SVG.
 //! - [`tire_curve`]: pure-slip magic-formula curves, as CSV.
-//! - [`bench`]: round-trip latencies of the transports and the lock-step.
+//! - [`mod@bench`]: round-trip latencies of the transports and the lock-step.
 
 pub mod bench;
 pub mod compare;

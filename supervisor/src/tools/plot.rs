@@ -9,12 +9,12 @@
 //! | file | what | when |
 //! |---|---|---|
 //! | `yaw_rate.svg` | r [rad/s] vs t, and the first run's r_ref (dashed grey) | always |
-//! | `path.svg` | y vs x [m], the first run's reference path (dashed grey) and the obstacle | always |
-//! | `side_slip.svg` | β [deg] vs t | always |
-//! | `steering.svg` | δ_1..δ_4 [deg] vs t, one panel per wheel | always |
+//! | `path.svg` | y vs x \[m\], the first run's reference path (dashed grey) and the obstacle | always |
+//! | `side_slip.svg` | β \[deg\] vs t | always |
+//! | `steering.svg` | δ_1..δ_4 \[deg\] vs t, one panel per wheel | always |
 //! | `torque.svg` | T_1..T_4 [N m] vs t, one panel per wheel | always |
-//! | `suspension.svg` | active suspension forces [N] vs t, one panel per wheel | a run has a non-zero one |
-//! | `roll_pitch.svg` | roll and pitch [deg] vs t, one panel each | a run has a non-zero one |
+//! | `suspension.svg` | active suspension forces \[N\] vs t, one panel per wheel | a run has a non-zero one |
+//! | `roll_pitch.svg` | roll and pitch \[deg\] vs t, one panel each | a run has a non-zero one |
 //! | `theta_norm.svg` | ‖θ‖_F vs t of the runs that report it | a run has a non-zero one |
 //!
 //! The legend sits in a column of its own right of the panels, so it never hides a curve. Every
@@ -100,7 +100,7 @@ pub enum PlotError {
     /// The output directory could not be created.
     #[error("{dir}: cannot create the output directory: {source}")]
     OutputDir {
-        /// The directory.
+        /// The directory the figures go to.
         dir: String,
         /// The operating system's reason.
         source: std::io::Error,

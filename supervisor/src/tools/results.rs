@@ -1,15 +1,16 @@
 //! `supervisor results`: every table and figure of the README's Results section, regenerated in
 //! one command, into one directory, with a `results.md` that gathers them.
 //!
-//! 1. `compare/`: every controller over the thesis cases ([`crate::compare`]): the outcome
+//! 1. `compare/`: every controller over the thesis cases ([`super::compare`]): the outcome
 //!    table (`compare.csv`), each case's figures, every run's outputs.
-//! 2. `appendix_b/`: the sensitivity studies over the grip-loss cases ([`crate::sensitivity`]):
+//! 2. `appendix_b/`: the sensitivity studies over the grip-loss cases ([`super::sensitivity`]):
 //!    plant mass ×0.8 and ×1.2, five seeded draws of ±10 % on the controller's model.
 //! 3. `dead_time/`: sensor and actuator delays of 1 to 50 ms over the dead-time cases, the
 //!    adaptive allocation with and without the delay made known to its law, and the baseline.
 //!
-//! Every run is in-process and deterministic: the same tables to the digit on every machine,
-//! but for `compare`'s wall-time column.
+//! Every run is deterministic, in this process or, with `--processes`, as three processes
+//! ([`super::runner`]): the same tables to the digit on every machine, but for `compare`'s
+//! wall-time column.
 
 use super::compare::{self, CompareError};
 use super::runner::Runner;
@@ -39,7 +40,7 @@ pub const DEAD_TIME_CASES: [&str; 3] = [
     "14dof_20ms_combined_fault",
 ];
 
-/// The dead times of the study [s].
+/// The dead times of the study \[s\].
 pub const DEAD_TIMES: [f64; 6] = [0.001, 0.002, 0.005, 0.01, 0.02, 0.05];
 
 /// The summary file in the output directory.
@@ -57,9 +58,9 @@ pub enum ResultsError {
     /// A file could not be written.
     #[error("{file}: cannot write: {source}")]
     Write {
-        /// The file.
+        /// The path of `results.md` in the output directory.
         file: String,
-        /// Why.
+        /// The operating system's reason.
         source: std::io::Error,
     },
 }
@@ -83,7 +84,7 @@ pub struct Parts {
     pub appendix_b: Vec<PathBuf>,
     /// The dead-time cases.
     pub dead_time: Vec<PathBuf>,
-    /// The dead times [s].
+    /// The dead times \[s\].
     pub dead_times: Vec<f64>,
 }
 

@@ -18,7 +18,8 @@
 //!   allocation also with the delay made known to its adaptive law (`adaptive.loop_delay`,
 //!   study names ending in `_aware`).
 //!
-//! Each run is a normal in-process run whose outputs are kept under
+//! Each run is a normal run (in this process, or as three processes with `--processes`:
+//! [`super::runner`]) whose outputs are kept under
 //! `<out>/<scenario>/<controller>/<study>/`; the table reports the measures of `summary.json`
 //! (also as `<out>/sensitivity.csv`).
 
@@ -44,8 +45,8 @@ pub struct Studies {
     pub samples: usize,
     /// Seed of the noise.
     pub seed: u64,
-    /// Dead times [s] to simulate, each once in the sensors and once in the actuators
-    /// ([`crate::delay`]): how latency costs the allocator.
+    /// Dead times \[s\] to simulate, each once in the sensors and once in the actuators
+    /// ([`simulation::link`]): how latency costs the allocator.
     pub delays: Vec<f64>,
     /// Controllers to study.
     pub controllers: Vec<ControllerKind>,
@@ -65,6 +66,9 @@ impl Default for Studies {
 }
 
 /// Why a study failed.
+// Variant fields are named for what they hold (the scenario, study and controller names, the
+// directory, the file, the reason); each variant's doc and message say the rest.
+#[allow(missing_docs)]
 #[derive(Debug, thiserror::Error)]
 pub enum SensitivityError {
     /// A scenario is not usable.
@@ -76,64 +80,47 @@ pub enum SensitivityError {
     /// A perturbed model is impossible (a noise so large that a ≥ L, say).
     #[error("{scenario} {study}: the perturbed vehicle is impossible: field {field}: {reason}")]
     Impossible {
-        /// The scenario.
         scenario: String,
-        /// The study.
         study: String,
-        /// The field.
+        /// The vehicle field, as a dotted path.
         field: String,
-        /// Why.
         reason: String,
     },
     /// A run failed.
     #[error("{scenario} {controller} {study}: {source}")]
     Run {
-        /// The scenario.
         scenario: String,
-        /// The controller.
         controller: &'static str,
-        /// The study.
         study: String,
-        /// What went wrong.
         source: Box<RunError>,
     },
     /// The output directory could not be created.
     #[error("{dir}: cannot create the output directory: {source}")]
-    OutputDir {
-        /// The directory.
-        dir: String,
-        /// Why.
-        source: std::io::Error,
-    },
+    OutputDir { dir: String, source: std::io::Error },
     /// The table could not be written.
     #[error("cannot write the table: {0}")]
     Write(#[from] std::io::Error),
     /// `sensitivity.csv` could not be written.
     #[error("{file}: cannot write: {source}")]
-    Csv {
-        /// The file.
-        file: String,
-        /// Why.
-        source: csv::Error,
-    },
+    Csv { file: String, source: csv::Error },
 }
 
 /// One run of a study (and a row of `sensitivity.csv`).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Row {
-    /// The scenario.
+    /// The scenario's name.
     pub scenario: String,
-    /// The controller.
+    /// The controller's name.
     pub controller: &'static str,
     /// `nominal`, `mass_x1.2`, `noise_10pct_3`, `sensor_20ms`...
     pub study: String,
-    /// Spun.
+    /// Whether the car spun (`summary.json`'s `spun`).
     pub spun: bool,
-    /// max |β| [deg].
+    /// max |β| \[deg\].
     pub max_side_slip_deg: f64,
     /// Yaw-rate RMS error [rad/s].
     pub yaw_rate_rms_error: f64,
-    /// Max lateral deviation [m].
+    /// Max lateral deviation \[m\].
     pub max_lateral_deviation_m: f64,
     /// Final speed [m/s].
     pub final_speed: f64,

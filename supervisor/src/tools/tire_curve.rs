@@ -80,7 +80,7 @@ pub enum TireCurveError {
         from: f64,
         /// End of the range.
         to: f64,
-        /// The step.
+        /// The slip step (`--step`).
         step: f64,
         /// How many points it would have (rounded down to a float).
         points: f64,
