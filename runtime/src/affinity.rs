@@ -42,6 +42,57 @@ impl std::fmt::Debug for Pin {
     }
 }
 
+/// The cores this thread may run on now.
+pub fn allowed_cores() -> Vec<usize> {
+    let size = std::mem::size_of::<libc::cpu_set_t>();
+    // SAFETY: as in `pin_to`: a zeroed set filled by the kernel, read with indices below its size.
+    unsafe {
+        let mut set: libc::cpu_set_t = std::mem::zeroed();
+        if libc::sched_getaffinity(0, size, &mut set) != 0 {
+            return Vec::new();
+        }
+        (0..8 * size)
+            .filter(|&c| libc::CPU_ISSET(c, &set))
+            .collect()
+    }
+}
+
+/// Pins this thread (and the children it starts from now on) to the set `cpus`, each one of
+/// the cores it may run on now (checked by the kernel: a core not allowed is refused).
+pub fn pin_to_cores(cpus: &[usize]) -> Result<Pin, PinError> {
+    let size = std::mem::size_of::<libc::cpu_set_t>();
+    let first = cpus.first().copied().unwrap_or(0);
+    let refused = |cpu| PinError::Refused {
+        cpu,
+        source: std::io::Error::last_os_error(),
+    };
+    // SAFETY: as in `pin_to`.
+    unsafe {
+        let mut previous: libc::cpu_set_t = std::mem::zeroed();
+        if libc::sched_getaffinity(0, size, &mut previous) != 0 {
+            return Err(refused(first));
+        }
+        let mut set: libc::cpu_set_t = std::mem::zeroed();
+        for &c in cpus {
+            if c >= 8 * size {
+                return Err(PinError::NoSuchCore {
+                    cpu: c,
+                    allowed: allowed_cores()
+                        .iter()
+                        .map(|c| c.to_string())
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                });
+            }
+            libc::CPU_SET(c, &mut set);
+        }
+        if libc::sched_setaffinity(0, size, &set) != 0 {
+            return Err(refused(first));
+        }
+        Ok(Pin { previous })
+    }
+}
+
 /// Pins this process (and the children it starts from now on) to `cpu`, one of the cores it
 /// may run on now.
 pub fn pin_to(cpu: usize) -> Result<Pin, PinError> {

@@ -31,6 +31,10 @@ pub enum WaitStrategy {
     /// Spin for this long, then block on the event: fast when the peer is on another core,
     /// without starving it when it is not.
     SpinThenBlock(Duration),
+    /// Poll, yielding the core after each look (`sched_yield`), for this long, then block on
+    /// the event: two processes that take turns on one core hand it to each other at the cost
+    /// of a context switch, without the event's system calls and wake-ups.
+    YieldThenBlock(Duration),
     /// Block on the event at once: the kindest to a shared core.
     #[default]
     Block,
@@ -39,14 +43,19 @@ pub enum WaitStrategy {
 impl WaitStrategy {
     /// Parses `spin`, `block` or `spin-then-block[:<µs>]` (20 µs by default).
     pub fn parse(text: &str) -> Option<Self> {
+        let us = |t: &str, prefix: &str| {
+            t.strip_prefix(prefix)
+                .and_then(|us| us.parse::<u64>().ok())
+                .map(Duration::from_micros)
+        };
         match text {
             "spin" => Some(Self::Spin),
             "block" => Some(Self::Block),
             "spin-then-block" => Some(Self::SpinThenBlock(Duration::from_micros(20))),
-            t => t
-                .strip_prefix("spin-then-block:")
-                .and_then(|us| us.parse::<u64>().ok())
-                .map(|us| Self::SpinThenBlock(Duration::from_micros(us))),
+            "yield-then-block" => Some(Self::YieldThenBlock(Duration::from_micros(200))),
+            t => us(t, "spin-then-block:")
+                .map(Self::SpinThenBlock)
+                .or_else(|| us(t, "yield-then-block:").map(Self::YieldThenBlock)),
         }
     }
 
@@ -56,6 +65,7 @@ impl WaitStrategy {
             Self::Spin => "spin".into(),
             Self::Block => "block".into(),
             Self::SpinThenBlock(d) => format!("spin-then-block:{}", d.as_micros()),
+            Self::YieldThenBlock(d) => format!("yield-then-block:{}", d.as_micros()),
         }
     }
 }
@@ -63,7 +73,8 @@ impl WaitStrategy {
 /// A `--wait` value that names no strategy.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error(
-    "--wait must be block, spin, spin-then-block or spin-then-block:<microseconds>, got \"{0}\""
+    "--wait must be block, spin, spin-then-block[:<microseconds>] or \
+     yield-then-block[:<microseconds>], got \"{0}\""
 )]
 pub struct UnknownWaitStrategy(pub String);
 
@@ -145,6 +156,8 @@ fn open_services<T: Debug + ZeroCopySend + Copy + 'static>(
         .publish_subscribe::<T>()
         .max_publishers(2)
         .max_subscribers(8)
+        .subscriber_max_buffer_size(spec.queue)
+        .enable_safe_overflow(!spec.lossless)
         .open_or_create()
         .map_err(service_error(&full, "open the service"))?;
     let events = node
@@ -179,6 +192,7 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Sender<T> {
         Ok(Self {
             publisher: service
                 .publisher_builder()
+                .backpressure_strategy(BackpressureStrategy::DiscardData)
                 .create()
                 .map_err(service_error(&name, "create a publisher"))?,
             notifier: events
@@ -228,6 +242,7 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Receiver<T> {
         Ok(Self {
             subscriber: service
                 .subscriber_builder()
+                .buffer_size(spec.queue)
                 .create()
                 .map_err(service_error(&name, "create a subscriber"))?,
             listener: events
@@ -285,10 +300,11 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Receiver<T> {
             if let Some(v) = self.try_receive()? {
                 return Ok(v);
             }
-            let block = match wait.strategy {
-                WaitStrategy::Spin => false,
-                WaitStrategy::Block => true,
-                WaitStrategy::SpinThenBlock(d) => start.elapsed() >= d,
+            let (block, yielding) = match wait.strategy {
+                WaitStrategy::Spin => (false, false),
+                WaitStrategy::Block => (true, false),
+                WaitStrategy::SpinThenBlock(d) => (start.elapsed() >= d, false),
+                WaitStrategy::YieldThenBlock(d) => (start.elapsed() >= d, true),
             };
             if block {
                 // Wakes on a notification (perhaps a stale, coalesced one) or at the period; a
@@ -297,6 +313,8 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Receiver<T> {
                     Ok(_) | Err(ListenerWaitError::InterruptSignal) => {}
                     Err(e) => return Err(service_error(&self.name, "wait")(e).into()),
                 }
+            } else if yielding {
+                std::thread::yield_now();
             } else {
                 std::hint::spin_loop();
             }

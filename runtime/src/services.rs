@@ -2,14 +2,21 @@
 //! opened with a [`Service`] constant, so the name and the type cannot disagree between the
 //! supervisor, the plant and the controller.
 
-use crate::wire::{CommandSample, Hello, MeasurementSample, StepSample, TruthSample};
+use crate::wire::{CommandSample, GrantSample, Hello, MeasurementSample, RecordSample};
 use std::marker::PhantomData;
 
-/// A pub-sub service of a run: its name under the run's prefix, typed by its sample.
+/// A pub-sub service of a run: its name under the run's prefix, typed by its sample, and its
+/// queue: how many samples a subscriber holds, and whether a full queue drops its oldest
+/// (lossy) or refuses the newest (lossless: the protocol must never fill it).
 #[derive(Debug)]
 pub struct Service<T> {
     /// The name under the run's prefix (`<prefix>/<name>`).
     pub name: &'static str,
+    /// Samples a subscriber's queue holds.
+    pub queue: usize,
+    /// A full queue refuses the newest sample (and the receiver sees a gap) instead of dropping
+    /// its oldest.
+    pub lossless: bool,
     sample: PhantomData<fn() -> T>,
 }
 
@@ -22,10 +29,22 @@ impl<T> Clone for Service<T> {
 impl<T> Copy for Service<T> {}
 
 impl<T> Service<T> {
-    /// The service `name` of samples `T`.
+    /// The service `name` of samples `T`, with iceoryx2's default queue of 2, lossy.
     pub const fn new(name: &'static str) -> Self {
         Self {
             name,
+            queue: 2,
+            lossless: false,
+            sample: PhantomData,
+        }
+    }
+
+    /// A lossless service of a `queue`-long queue.
+    pub const fn lossless(name: &'static str, queue: usize) -> Self {
+        Self {
+            name,
+            queue,
+            lossless: true,
             sample: PhantomData,
         }
     }
@@ -33,14 +52,18 @@ impl<T> Service<T> {
 
 /// Each child announces its role, wire version and pid (child → supervisor).
 pub const HELLO: Service<Hello> = Service::new("hello");
-/// One step to run, or stop (supervisor → plant).
-pub const STEP: Service<StepSample> = Service::new("step");
+/// The step window, or stop (supervisor → plant).
+pub const GRANT: Service<GrantSample> = Service::new("grant");
 /// The measurement before a control step (plant → controller).
 pub const MEASUREMENT: Service<MeasurementSample> = Service::new("measurement");
 /// The command for a control step (controller → plant).
 pub const COMMAND: Service<CommandSample> = Service::new("command");
-/// The truth after a step (plant → supervisor).
-pub const TRUTH: Service<TruthSample> = Service::new("truth");
+/// The longest step window the supervisor grants: the record queue's length. Long enough that
+/// the supervisor drains it in batches, short enough (0.7 MB of shared memory) to stay in cache.
+pub const RECORD_QUEUE: usize = 512;
+
+/// Each step as it ran (plant → supervisor): lossless, as long as the window.
+pub const RECORD: Service<RecordSample> = Service::lossless("record", RECORD_QUEUE);
 /// The resolved run as bytes, a slice service (supervisor → both children, once).
 pub const RUN: &str = "run";
 

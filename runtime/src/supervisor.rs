@@ -1,26 +1,36 @@
 //! The supervisor's side of the multi-process run: it launches the plant and the controller
-//! processes, checks their wire version at the handshake, sends them the resolved run, and
-//! drives them in lock-step, one step sample out and one truth sample back per plant step.
+//! processes, checks their wire version at the handshake, sends them the resolved run, and then
+//! records what the plant streams: the plant drives its own steps within a window the supervisor
+//! grants ([`GrantSample`]), and the supervisor drains its records ([`RecordSample`]) in order,
+//! granting further as it goes. The recording runs beside the plant, not between its steps; a
+//! pause, a pace or a stop is simply a window not granted (docs/lockstep.md).
+//!
+//! Every record is checked against the request the supervisor's own [`simulation::schedule`]
+//! makes for that step (the same code from the same resolved run), so a plant that stepped
+//! something else is a protocol error, not a silent difference.
 //!
 //! A child that dies (SIGKILL, a crash) or exits is reported by name with the step within
-//! [`crate::channel::LIVENESS_PERIOD`] and a little; the other child is then stopped, and what
-//! the dead nodes left in shared memory is cleaned up, so an immediate rerun works.
+//! [`crate::channel::LIVENESS_PERIOD`] and a little, named by its exit status (the one killed by
+//! a signal is the cause, whichever the others noticed first); the other child is then stopped,
+//! and what the dead nodes left in shared memory is cleaned up, so an immediate rerun works.
 
 use crate::channel::{self, ChannelError, Receiver, RecvError, Sender, Svc, Wait, WaitStrategy};
 use crate::child::{ChildProcess, SpawnError};
 use crate::child_side::{CONNECT_TIMEOUT, ChildOptions};
 use crate::handshake::RunSender;
-use crate::liveness::{self, Peer, PollError, poll_until};
+use crate::liveness::{self, Gone, Peer, PollError, poll_until};
 use crate::services::{self, run_prefix};
-use crate::wire::{CommandSample, Hello, Kind, Role, StepSample, TruthSample, WIRE_VERSION};
+use crate::wire::{CommandSample, GrantSample, Hello, Kind, RecordSample, Role, WIRE_VERSION};
 use controller::Telemetry;
 use iceoryx2::node::Node;
 use plant::TruthState;
 use simulation::in_process::InProcess;
+use simulation::record::latency::LatencyHistogram;
 use simulation::run::{self, Controls, Observer, Outputs, RunError, RunReport};
 use simulation::scenario::Scenario;
 use simulation::scenario::resolved::{self, ResolvedError};
 use simulation::step::{StepFailed, StepRequest, Stepper};
+use std::os::unix::process::ExitStatusExt;
 use std::path::{Path, PathBuf};
 use std::process::Stdio;
 use std::time::Duration;
@@ -34,6 +44,44 @@ pub struct MultiOptions {
     pub timeout: Duration,
     /// The program to run as the plant and the controller (this executable by default).
     pub program: PathBuf,
+    /// Where the processes run.
+    pub layout: Layout,
+}
+
+/// How the processes wait for each other unless told otherwise: the plant and the controller
+/// hand the pair's core to each other by yielding it, and block after 200 µs without an answer
+/// (a pause, a long step), so that nothing spins for long (docs/lockstep.md has the figures).
+pub const DEFAULT_WAIT: WaitStrategy = WaitStrategy::YieldThenBlock(Duration::from_micros(200));
+
+/// Where the three processes of a run run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Layout {
+    /// Wherever the scheduler puts them (or where a pin of the whole run put them).
+    Free,
+    /// The plant and the controller share one core, the last this process may use: they never
+    /// compute at the same time, so they take turns on it, handing it over at the cost of a
+    /// context switch; the supervisor records on the other cores. On one core, as `Free`.
+    #[default]
+    Pair,
+}
+
+impl Layout {
+    /// Parses `free` or `pair`.
+    pub fn parse(text: &str) -> Option<Self> {
+        match text {
+            "free" => Some(Self::Free),
+            "pair" => Some(Self::Pair),
+            _ => None,
+        }
+    }
+
+    /// The text [`Self::parse`] reads.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Free => "free",
+            Self::Pair => "pair",
+        }
+    }
 }
 
 /// Why the multi-process runtime failed.
@@ -71,12 +119,18 @@ pub enum RuntimeError {
         /// How it ended, if it did.
         exit: String,
     },
+    /// The processes could not be placed on their cores.
+    #[error("cannot place the processes on their cores: {0}")]
+    Layout(#[from] crate::affinity::PinError),
     /// A wait failed: a peer died, exited or hung, or Ctrl-C.
     #[error("{0}")]
     Peer(#[from] RecvError),
     /// The lock-step was broken (a sample for another step, an unknown role or kind).
     #[error("lock-step broken: {0}")]
     Protocol(String),
+    /// The plant process could not go on and said why (its controller died or hung).
+    #[error("{0}")]
+    Plant(String),
 }
 
 /// Runs `scenario` with the plant and the controller in their own processes, in lock-step over
@@ -100,8 +154,8 @@ pub fn run_multi(
 /// Plant and controller in their own processes.
 pub struct MultiProcess {
     node: Node<Svc>,
-    steps: Sender<StepSample>,
-    truth: Receiver<TruthSample>,
+    grants: Sender<GrantSample>,
+    records: Receiver<RecordSample>,
     commands: Receiver<CommandSample>,
     plant: ChildProcess,
     controller: ChildProcess,
@@ -109,7 +163,15 @@ pub struct MultiProcess {
     wait: Wait,
     timeout: Duration,
     initial: TruthState,
+    /// The plant may run every step below this one.
+    granted: u64,
+    /// How far ahead of the recording a grant reaches.
+    window: u64,
+    /// The hand-off to the controller, as the plant measured it, of every control step.
+    handoff: LatencyHistogram,
     stopped: bool,
+    /// The supervisor's pin to the cores the pair does not use, undone with the run.
+    _recording: Option<crate::affinity::Pin>,
 }
 
 impl MultiProcess {
@@ -123,8 +185,8 @@ impl MultiProcess {
         let bytes = resolved::encode(scenario)?;
         let prefix = run_prefix();
         let node = channel::node("vdyn-supervisor")?;
-        let steps: Sender<StepSample> = Sender::open(&node, &prefix, services::STEP)?;
-        let truth: Receiver<TruthSample> = Receiver::open(&node, &prefix, services::TRUTH)?;
+        let grants: Sender<GrantSample> = Sender::open(&node, &prefix, services::GRANT)?;
+        let records: Receiver<RecordSample> = Receiver::open(&node, &prefix, services::RECORD)?;
         let hello: Receiver<Hello> = Receiver::open(&node, &prefix, services::HELLO)?;
         let commands: Receiver<CommandSample> = Receiver::open(&node, &prefix, services::COMMAND)?;
         let run = RunSender::open(&node, &prefix, bytes.len())?;
@@ -136,12 +198,35 @@ impl MultiProcess {
         let spawn = |role: Role| {
             ChildProcess::spawn(role.name(), &o.program, &child.args(role), Stdio::inherit())
         };
+        // The children inherit the supervisor's cores at their start: pin it to the pair's
+        // core while it starts them, then to the others for the run.
+        let cores = crate::affinity::allowed_cores();
+        let pair = match (o.layout, cores.split_last()) {
+            (Layout::Pair, Some((&last, rest))) if !rest.is_empty() => Some((last, rest.to_vec())),
+            _ => None,
+        };
+        let starting = match &pair {
+            Some((core, _)) => Some(crate::affinity::pin_to(*core)?),
+            None => None,
+        };
         let plant = spawn(Role::Plant)?;
         let controller = spawn(Role::Controller)?;
+        drop(starting);
+        let recording = match &pair {
+            Some((_, rest)) => Some(crate::affinity::pin_to_cores(rest)?),
+            None => None,
+        };
+        // A paced run grants one step at a time, so that the plant steps when the pace says;
+        // otherwise the window is the record queue's length.
+        let window = if controls.pace.is_some() {
+            1
+        } else {
+            services::RECORD_QUEUE as u64
+        };
         let mut me = Self {
             node,
-            steps,
-            truth,
+            grants,
+            records,
             commands,
             plant,
             controller,
@@ -152,13 +237,22 @@ impl MultiProcess {
             },
             timeout: o.timeout,
             initial: TruthState::default(),
+            granted: 0,
+            window,
+            handoff: LatencyHistogram::new(),
             stopped: false,
+            _recording: recording,
         };
         if let Err(e) = me.handshake(&hello, &run, &bytes) {
             me.kill();
             return Err(e);
         }
         Ok(me)
+    }
+
+    /// The hand-offs to the controller the plant measured so far.
+    pub fn handoff(&self) -> &LatencyHistogram {
+        &self.handoff
     }
 
     /// A child that ended before it connected, or the one that did not connect in time.
@@ -218,7 +312,7 @@ impl MultiProcess {
             }
         }
         let (Some(p), Some(c)) = (
-            self.truth.publisher(Role::Plant),
+            self.records.publisher(Role::Plant),
             self.commands.publisher(Role::Controller),
         ) else {
             return Err(RuntimeError::Protocol(
@@ -234,19 +328,106 @@ impl MultiProcess {
             )));
         }
         run.send(bytes)?;
-        let first = self.receive_truth()?;
+        let first = self.receive_record()?;
+        if Kind::from_wire(first.kind) != Some(Kind::Initial) {
+            return Err(RuntimeError::Protocol(format!(
+                "the first record is of kind {}, not the initial state",
+                first.kind
+            )));
+        }
         self.initial = first.truth;
         Ok(())
     }
 
-    fn receive_truth(&mut self) -> Result<TruthSample, RuntimeError> {
-        Ok(self.truth.receive(
-            &self.node,
-            &self.wait,
-            Role::Plant,
-            &self.peers,
-            self.timeout,
-        )?)
+    /// The next record. The plant's own waits for its controller are bounded by the timeout, so
+    /// the supervisor waits longer for the plant: a hung controller is then named by the plant
+    /// (its record says so) rather than mistaken for a hung plant.
+    fn receive_record(&mut self) -> Result<RecordSample, RuntimeError> {
+        let patience = self.timeout.saturating_mul(2) + Duration::from_secs(1);
+        let received =
+            self.records
+                .receive(&self.node, &self.wait, Role::Plant, &self.peers, patience);
+        match received {
+            Ok(r) => Ok(r),
+            Err(RecvError::PeerGone { .. }) => {
+                // What a child sent before it went is still to be read: its record says why.
+                if let Ok(Some(r)) = self.records.try_receive() {
+                    return Ok(r);
+                }
+                Err(self.diagnose())
+            }
+            Err(e) => Err(e.into()),
+        }
+    }
+
+    /// A child is gone: which one, and how, from the exit statuses (the operating system's word,
+    /// not what a peer inferred). A child killed by a signal is the cause; the other may only
+    /// have followed it out.
+    fn diagnose(&mut self) -> RuntimeError {
+        if let Some(e) = self.killed() {
+            return e;
+        }
+        let gone = |peer: Role| {
+            RuntimeError::Peer(RecvError::PeerGone {
+                peer,
+                how: Gone::Exited,
+            })
+        };
+        match (self.plant.exited(), self.controller.exited()) {
+            (None, Some(_)) => gone(Role::Controller),
+            // The plant's exit ends the records; neither having exited, liveness said the plant.
+            (Some(_), _) => gone(Role::Plant),
+            (None, None) => RuntimeError::Peer(RecvError::PeerGone {
+                peer: Role::Plant,
+                how: Gone::Died,
+            }),
+        }
+    }
+
+    /// The child killed by a signal, if one was, waiting a moment for the exit statuses (the
+    /// second child may be following the first out).
+    fn killed(&mut self) -> Option<RuntimeError> {
+        let never = std::sync::atomic::AtomicBool::new(false);
+        let signalled = |c: &mut ChildProcess| c.exited().is_some_and(|s| s.signal().is_some());
+        let (plant, controller) = (&mut self.plant, &mut self.controller);
+        let _ = poll_until(
+            Duration::from_millis(300),
+            Duration::from_millis(2),
+            &never,
+            || {
+                let both = plant.exited().is_some() && controller.exited().is_some();
+                let any = signalled(plant) || signalled(controller);
+                Ok::<_, std::convert::Infallible>((both || any).then_some(()))
+            },
+        );
+        let died = |peer| {
+            RuntimeError::Peer(RecvError::PeerGone {
+                peer,
+                how: Gone::Died,
+            })
+        };
+        if signalled(&mut self.plant) {
+            Some(died(Role::Plant))
+        } else if signalled(&mut self.controller) {
+            Some(died(Role::Controller))
+        } else {
+            None
+        }
+    }
+
+    /// Grants the plant a window that reaches `window` steps past `step`, once half of the last
+    /// one is used (a grant costs a sample and a wake-up: not one per step).
+    fn grant_from(&mut self, step: u64) -> Result<(), RuntimeError> {
+        if self.granted > step + self.window / 2 {
+            return Ok(());
+        }
+        self.granted = step + self.window;
+        self.grants.send(GrantSample {
+            through: self.granted,
+            kind: Kind::Step.to_wire(),
+            reserved: 0,
+        })?;
+        Ok(())
     }
 
     /// Kills both children (if still running) and reaps them.
@@ -265,39 +446,53 @@ impl Stepper for MultiProcess {
 
     fn step(&mut self, r: &StepRequest) -> Result<(TruthState, Telemetry), StepFailed> {
         let fail = |e: RuntimeError| StepFailed::Runtime(Box::new(e));
-        let e = &r.secrets.effectiveness;
-        let sample = StepSample {
-            step: r.step,
-            kind: Kind::Step.to_wire(),
-            control: u32::from(r.control),
-            time: r.time,
-            driver: r.driver,
-            effectiveness: [e.steer, e.wheel_torque, e.suspension],
-            grip: r.secrets.grip,
-        };
-        self.steps.send(sample).map_err(|x| fail(x.into()))?;
-        let t = self.receive_truth().map_err(fail)?;
-        if t.step != r.step {
+        self.grant_from(r.step).map_err(fail)?;
+        let rec = self.receive_record().map_err(fail)?;
+        match Kind::from_wire(rec.kind) {
+            Some(Kind::Step) => {}
+            Some(Kind::Failed) if rec.step == r.step => {
+                return Err(StepFailed::Plant(rec.message()));
+            }
+            Some(Kind::Aborted) => {
+                // The plant says why it stopped; a child killed by a signal says it better.
+                let e = self
+                    .killed()
+                    .unwrap_or_else(|| RuntimeError::Plant(rec.message()));
+                return Err(fail(e));
+            }
+            _ => {
+                return Err(fail(RuntimeError::Protocol(format!(
+                    "a record of kind {} for step {} at step {}",
+                    rec.kind, rec.step, r.step
+                ))));
+            }
+        }
+        if rec.step != r.step {
             return Err(fail(RuntimeError::Protocol(format!(
-                "truth of step {} at step {}",
-                t.step, r.step
+                "the record of step {} at step {}",
+                rec.step, r.step
             ))));
         }
-        if t.kind == Kind::Failed.to_wire() {
-            return Err(StepFailed::Plant(t.message()));
+        if rec.request() != *r {
+            return Err(fail(RuntimeError::Protocol(format!(
+                "the plant ran step {} with another request than the supervisor's schedule",
+                r.step
+            ))));
         }
-        Ok((t.truth, t.telemetry))
+        if rec.control == 1 {
+            self.handoff.record(Duration::from_nanos(rec.handoff_ns));
+        }
+        Ok((rec.truth, rec.telemetry))
     }
 
     fn finish(&mut self) {
         if self.stopped {
             return;
         }
-        let stop = StepSample {
+        let _ = self.grants.send(GrantSample {
             kind: Kind::Stop.to_wire(),
-            ..StepSample::default()
-        };
-        let _ = self.steps.send(stop);
+            ..GrantSample::default()
+        });
         // Give the children a moment to leave cleanly, then make sure they are gone.
         let grace = Duration::from_secs(2);
         self.plant.stop(grace);

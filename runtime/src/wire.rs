@@ -9,14 +9,15 @@
 //! - `run` (supervisor → both children, once): the resolved run, the whole scenario as bytes
 //!   ([`simulation::scenario::resolved`]), sent after the versions matched; the children build
 //!   their part from it, never from a file.
-//! - `step` (supervisor → plant): run step k with this driver request, these effectiveness and
-//!   grip factors, and whether the controller computes at this step; or stop.
+//! - `grant` (supervisor → plant): the step window: the plant may run every step below
+//!   `through`; or stop. Pause, pacing, Ctrl-C and back-pressure all act through it.
 //! - `measurement` (plant → controller): the sensor measurement before step k and the driver's
 //!   request.
 //! - `command` (controller → plant): the actuator command for step k and the controller's
 //!   telemetry.
-//! - `truth` (plant → supervisor): the truth after step k, the telemetry that went with its
-//!   command, or the plant's error.
+//! - `record` (plant → supervisor, lossless and bounded by the window): step k as it ran: the
+//!   request the plant made from the resolved run, the truth after it, the telemetry that went
+//!   with its command, the controller hand-off's wall time; or the plant's error.
 //!
 //! Each pub-sub service has an event service of the same name, through which a blocking
 //! receiver is woken.
@@ -28,12 +29,14 @@
 
 use controller::{DriverRequest, Telemetry};
 use iceoryx2::prelude::ZeroCopySend;
-use plant::{PlantInput, SensorMeasurement, TruthState};
+use plant::{Effectiveness, PlantInput, SensorMeasurement, TruthState};
 use simulation::record::trace::LOOP_COLUMNS;
+use simulation::step::{Secrets, StepRequest};
 
 /// The wire contract's version: a child of another version is refused at the handshake.
-/// 2: the resolved run is sent at the handshake (1 sent a scenario file's path).
-pub const WIRE_VERSION: u32 = 2;
+/// 3: the plant drives its own steps in a granted window and streams records (2: the supervisor
+/// sent every step; 1: the children read the scenario file).
+pub const WIRE_VERSION: u32 = 3;
 
 /// The three processes of a run, as they name each other in messages.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -96,6 +99,11 @@ pub enum Kind {
     Stop,
     /// The plant's step failed; the message says why.
     Failed,
+    /// The state before step 0 (the first record of a run).
+    Initial,
+    /// The plant process could not go on (its controller died, hung, or broke the lock-step);
+    /// the message says why, naming the process at fault.
+    Aborted,
 }
 
 impl Kind {
@@ -105,6 +113,8 @@ impl Kind {
             Kind::Step => 0,
             Kind::Stop => 1,
             Kind::Failed => 2,
+            Kind::Initial => 3,
+            Kind::Aborted => 4,
         }
     }
 
@@ -114,6 +124,8 @@ impl Kind {
             0 => Some(Kind::Step),
             1 => Some(Kind::Stop),
             2 => Some(Kind::Failed),
+            3 => Some(Kind::Initial),
+            4 => Some(Kind::Aborted),
             _ => None,
         }
     }
@@ -134,25 +146,19 @@ pub struct Hello {
     pub reserved: u32,
 }
 
-/// Supervisor → plant: one step.
+/// Supervisor → plant: the step window. The plant runs every step k < `through` without asking
+/// and waits for a new grant at `through`; the supervisor grants ahead of what it has recorded
+/// by at most the record queue's length, so the queue never overflows.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, ZeroCopySend)]
-#[type_name("vdyn::wire::Step@1")]
-pub struct StepSample {
-    /// Step index k.
-    pub step: u64,
-    /// [`Kind::Step`] or [`Kind::Stop`].
+#[type_name("vdyn::wire::Grant@1")]
+pub struct GrantSample {
+    /// The plant may run every step below this one.
+    pub through: u64,
+    /// [`Kind::Step`] (a window) or [`Kind::Stop`] (end the run now).
     pub kind: u32,
-    /// 1 when the controller computes at this step (every control period), else 0.
-    pub control: u32,
-    /// t_k = k·step \[s\].
-    pub time: f64,
-    /// The driver's request at t_k.
-    pub driver: DriverRequest,
-    /// Effectiveness of steering, torque, suspension per wheel (the plant's secret).
-    pub effectiveness: [[f64; 4]; 3],
-    /// Grip (longitudinal, lateral) per wheel (the road's secret).
-    pub grip: [[f64; 2]; 4],
+    /// Always 0: rounds the sample up to 16 bytes.
+    pub reserved: u32,
 }
 
 /// Plant → controller: what the sensors measure before step k.
@@ -191,42 +197,65 @@ pub struct CommandSample {
     pub telemetry: Telemetry,
 }
 
-/// Longest error message a truth sample carries \[bytes\].
+/// Longest error message a record carries \[bytes\].
 pub const MESSAGE_LEN: usize = 480;
 
-/// Plant → supervisor: the truth after step k.
+/// Plant → supervisor: step k as the plant ran it.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, ZeroCopySend)]
-#[type_name("vdyn::wire::Truth@1")]
-pub struct TruthSample {
-    /// Step index k (the step just run).
+#[type_name("vdyn::wire::Record@1")]
+pub struct RecordSample {
+    /// Step index k (the step just run; 0 for the initial state).
     pub step: u64,
-    /// [`Kind::Step`] or [`Kind::Failed`].
+    /// [`Kind::Initial`], [`Kind::Step`], [`Kind::Failed`] or [`Kind::Aborted`].
     pub kind: u32,
     /// Bytes of `message` in use.
     pub message_len: u32,
-    /// The truth after the step (before it, when the step failed).
+    /// 1 when the controller computed at this step, else 0.
+    pub control: u32,
+    /// Always 0: fills the 4 bytes before the 8-byte-aligned `time`.
+    pub reserved: u32,
+    /// t_k = k·h \[s\].
+    pub time: f64,
+    /// The driver's request at t_k.
+    pub driver: DriverRequest,
+    /// Effectiveness of steering, torque, suspension per wheel over the step (the plant's
+    /// secret, recorded for replay).
+    pub effectiveness: [[f64; 4]; 3],
+    /// Grip (longitudinal, lateral) per wheel over the step (the road's secret).
+    pub grip: [[f64; 2]; 4],
+    /// The truth after the step (before it, when the step failed; the initial state).
     pub truth: TruthState,
     /// The telemetry of the command that acted.
     pub telemetry: Telemetry,
-    /// The plant's error, UTF-8, when `kind` is [`Kind::Failed`].
+    /// Wall time of the hand-off to the controller at this step, measurement out to command
+    /// back, as the plant measured it \[ns\]; 0 when the controller did not compute.
+    pub handoff_ns: u64,
+    /// The error, UTF-8, when `kind` is [`Kind::Failed`] or [`Kind::Aborted`].
     pub message: [u8; MESSAGE_LEN],
 }
 
-impl Default for TruthSample {
+impl Default for RecordSample {
     fn default() -> Self {
         Self {
             step: 0,
             kind: Kind::Step.to_wire(),
             message_len: 0,
+            control: 0,
+            reserved: 0,
+            time: 0.0,
+            driver: DriverRequest::default(),
+            effectiveness: [[0.0; 4]; 3],
+            grip: [[0.0; 2]; 4],
             truth: TruthState::default(),
             telemetry: Telemetry::default(),
+            handoff_ns: 0,
             message: [0; MESSAGE_LEN],
         }
     }
 }
 
-impl TruthSample {
+impl RecordSample {
     /// Sets the error message (truncated at a character boundary to fit).
     pub fn set_message(&mut self, text: &str) {
         self.message_len = write_text(&mut self.message, text);
@@ -235,6 +264,35 @@ impl TruthSample {
     /// The error message.
     pub fn message(&self) -> String {
         read_text(&self.message, self.message_len)
+    }
+
+    /// Puts `r` into the sample.
+    pub fn set_request(&mut self, r: &StepRequest) {
+        let e = &r.secrets.effectiveness;
+        self.step = r.step;
+        self.time = r.time;
+        self.driver = r.driver;
+        self.control = u32::from(r.control);
+        self.effectiveness = [e.steer, e.wheel_torque, e.suspension];
+        self.grip = r.secrets.grip;
+    }
+
+    /// The request the sample carries.
+    pub fn request(&self) -> StepRequest {
+        StepRequest {
+            step: self.step,
+            time: self.time,
+            driver: self.driver,
+            control: self.control == 1,
+            secrets: Secrets {
+                effectiveness: Effectiveness {
+                    steer: self.effectiveness[0],
+                    wheel_torque: self.effectiveness[1],
+                    suspension: self.effectiveness[2],
+                },
+                grip: self.grip,
+            },
+        }
     }
 }
 

@@ -41,5 +41,6 @@ pub mod replay;
 pub mod rng;
 pub mod run;
 pub mod scenario;
+pub mod schedule;
 pub mod step;
 pub mod tracker;

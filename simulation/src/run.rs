@@ -41,7 +41,8 @@ use crate::record::summary::{Extremes, LoopFacts, RunFacts, Summary};
 use crate::record::trace::{LoopRow, TraceWriter};
 use crate::record::{RecordError, SUMMARY_FILE, TIMING_FILE, TRACE_FILE, Timing, write_json};
 use crate::scenario::Scenario;
-use crate::step::{Secrets, StepFailed, StepRequest, Stepper};
+use crate::schedule::Schedule;
+use crate::step::{StepFailed, Stepper};
 use crate::tracker::Tracker;
 use controller::Telemetry;
 use plant::TruthState;
@@ -195,7 +196,6 @@ pub fn run_stepper(
 ) -> Result<RunReport, RunError> {
     let file = scenario.file.display().to_string();
     let spec = &scenario.closed_loop;
-    let ratio = scenario.control_ratio();
     let pace = controls.pace;
     let reference_vehicle = spec.loaded.as_ref().map_or(&scenario.vehicle, |l| &l.model);
     let mut tracker = Tracker::new(reference_vehicle, scenario.model, spec.obstacle);
@@ -232,9 +232,9 @@ pub fn run_stepper(
     let mut driver = driver_at(0.0);
     tracker.start(&truth, driver.front_steer);
     let initial_written = binary.write(&Record::Initial(truth));
+    let mut schedule = Schedule::new(scenario);
     let mut next_event = 0;
     let mut controller_steps = 0u64;
-    let mut secrets = Secrets::default();
     let mut row = LoopRow::new(
         &driver,
         &tracker,
@@ -276,17 +276,10 @@ pub fn run_stepper(
                     std::thread::sleep(due - now);
                 }
             }
-            next_event = spec.apply_events(&mut secrets, t, next_event);
-            driver = driver_at(t);
-            let control = k.is_multiple_of(ratio);
-            controller_steps += u64::from(control);
-            let request = StepRequest {
-                step: k,
-                time: t,
-                driver,
-                control,
-                secrets,
-            };
+            let request = schedule.next_request();
+            next_event = schedule.events_applied();
+            controller_steps = schedule.controller_steps();
+            driver = request.driver;
             // Ctrl-C (or `stop` on stdin) ends the run between steps, wherever the steps run.
             let outcome = if controls.stopped() {
                 Err(StepFailed::Runtime(Box::new(Interrupted)))

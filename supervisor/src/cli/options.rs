@@ -35,3 +35,9 @@ pub(super) fn controller_kind(name: &str) -> Result<ControllerKind, CliError> {
 pub(super) fn wait_strategy(text: &str) -> Result<WaitStrategy, CliError> {
     Ok(text.parse::<WaitStrategy>()?)
 }
+
+/// A `--layout` value: `pair` or `free`.
+pub(super) fn layout(text: &str) -> Result<runtime::supervisor::Layout, CliError> {
+    runtime::supervisor::Layout::parse(text)
+        .ok_or_else(|| CliError::Option(format!("--layout must be pair or free, got \"{text}\"")))
+}

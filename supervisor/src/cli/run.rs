@@ -3,11 +3,13 @@
 use super::controls;
 use super::error::CliError;
 use super::options::controller_kind;
+use super::options::layout;
 use super::options::seconds;
 use super::options::wait_strategy;
 use clap::Args;
+use runtime::channel::WaitStrategy;
 use runtime::monitor::MonitorPublisher;
-use runtime::supervisor::{MultiOptions, run_multi};
+use runtime::supervisor::{DEFAULT_WAIT, Layout, MultiOptions, run_multi};
 use simulation::in_process::InProcess;
 use simulation::run::{Controls, Observer, Outputs, RunError, run_stepper};
 use simulation::scenario::Scenario;
@@ -33,10 +35,15 @@ pub struct RunArgs {
     /// Run plant and controller in this one process instead of three processes.
     #[arg(long)]
     pub in_process: bool,
-    /// How the processes wait for each other: block, spin, or spin-then-block[:<µs>]
-    /// [default: spin-then-block:20, or block with --pin].
+    /// How the processes wait for each other: block, spin, spin-then-block[:<µs>] or
+    /// yield-then-block[:<µs>] [default: yield-then-block:200, or block with --pin].
     #[arg(long)]
     pub wait: Option<String>,
+    /// Where the processes run: pair (the plant and the controller take turns on one core, the
+    /// supervisor records on the others) or free (wherever the scheduler puts them)
+    /// [default: pair, or free with --pin].
+    #[arg(long)]
+    pub layout: Option<String>,
     /// Seconds to wait for an answer from a live process before calling it hung.
     #[arg(long, default_value_t = 10.0)]
     pub peer_timeout: f64,
@@ -99,18 +106,23 @@ pub fn run(args: RunArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
         )?
     } else {
         // On one core a spinning process only delays the one it waits for: block there.
-        let default_wait = if args.pin.is_some() {
-            "block"
-        } else {
-            "spin-then-block:20"
+        let wait = match (&args.wait, args.pin) {
+            (Some(text), _) => wait_strategy(text)?,
+            (None, Some(_)) => WaitStrategy::Block,
+            (None, None) => DEFAULT_WAIT,
         };
-        let wait = wait_strategy(args.wait.as_deref().unwrap_or(default_wait))?;
+        let layout = match (&args.layout, args.pin) {
+            (Some(text), _) => layout(text)?,
+            (None, Some(_)) => Layout::Free,
+            (None, None) => Layout::Pair,
+        };
         let timeout = seconds(args.peer_timeout, "peer-timeout", 0.001)?;
         let program = std::env::current_exe().map_err(CliError::Stdout)?;
         let options = MultiOptions {
             wait,
             timeout,
             program,
+            layout,
         };
         run_multi(
             &scenario,

@@ -8,7 +8,7 @@ use super::options::seconds;
 use super::options::wait_strategy;
 use crate::tools::runner::Runner;
 use clap::Args;
-use runtime::supervisor::MultiOptions;
+use runtime::supervisor::{DEFAULT_WAIT, Layout, MultiOptions};
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -23,9 +23,12 @@ pub struct ProcessArgs {
     #[arg(long)]
     pub processes: bool,
     /// With --processes: how the processes wait for each other (block, spin,
-    /// spin-then-block[:<µs>]).
-    #[arg(long, default_value = "spin-then-block:20", requires = "processes")]
-    pub wait: String,
+    /// spin-then-block[:<µs>], yield-then-block[:<µs>]) [default: yield-then-block:200].
+    #[arg(long, requires = "processes")]
+    pub wait: Option<String>,
+    /// With --processes: where the processes run (pair or free) [default: pair].
+    #[arg(long, requires = "processes")]
+    pub layout: Option<String>,
     /// With --processes: seconds to wait for an answer from a live process before calling it
     /// hung.
     #[arg(long, default_value_t = 10.0, requires = "processes")]
@@ -38,9 +41,16 @@ fn runner(p: &ProcessArgs) -> Result<Runner, CliError> {
         return Ok(Runner::InProcess);
     }
     let options = MultiOptions {
-        wait: wait_strategy(&p.wait)?,
+        wait: match &p.wait {
+            Some(text) => wait_strategy(text)?,
+            None => DEFAULT_WAIT,
+        },
         timeout: seconds(p.peer_timeout, "peer-timeout", 0.001)?,
         program: std::env::current_exe().map_err(CliError::Stdout)?,
+        layout: match &p.layout {
+            Some(text) => super::options::layout(text)?,
+            None => Layout::Pair,
+        },
     };
     Ok(Runner::Processes {
         options,

@@ -701,6 +701,7 @@ fn lockstep(
                 wait,
                 timeout: o.timeout,
                 program: o.program.clone(),
+                layout: runtime::supervisor::Layout::Free,
             };
             run_multi(
                 scenario,
