@@ -250,11 +250,6 @@ impl MultiProcess {
         Ok(me)
     }
 
-    /// The hand-offs to the controller the plant measured so far.
-    pub fn handoff(&self) -> &LatencyHistogram {
-        &self.handoff
-    }
-
     /// A child that ended before it connected, or the one that did not connect in time.
     fn connect_error(&mut self, role: Role) -> RuntimeError {
         let child = match role {
@@ -483,6 +478,17 @@ impl Stepper for MultiProcess {
             self.handoff.record(Duration::from_nanos(rec.handoff_ns));
         }
         Ok((rec.truth, rec.telemetry))
+    }
+
+    fn check(&mut self) -> Result<(), StepFailed> {
+        if liveness::check(&self.node, &self.peers).is_err() {
+            return Err(StepFailed::Runtime(Box::new(self.diagnose())));
+        }
+        Ok(())
+    }
+
+    fn handoff(&self) -> Option<simulation::record::latency::Latency> {
+        Some(self.handoff.summary())
     }
 
     fn finish(&mut self) {

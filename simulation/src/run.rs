@@ -263,9 +263,14 @@ pub fn run_stepper(
         for k in 0..scenario.steps {
             let t = k as f64 * scenario.step;
             let mut paused_for = Duration::ZERO;
-            while controls.paused() && !controls.stopped() {
+            let mut health = Ok(());
+            while controls.paused() && !controls.stopped() && health.is_ok() {
                 std::thread::sleep(Duration::from_millis(5));
                 paused_for += Duration::from_millis(5);
+                // A process that dies during a pause is reported now, not at the resume.
+                if paused_for.as_millis() % 50 == 0 {
+                    health = stepper.check();
+                }
             }
             // A paced run resumes at its pace, not by catching up on the pause.
             started += paused_for;
@@ -281,7 +286,9 @@ pub fn run_stepper(
             controller_steps = schedule.controller_steps();
             driver = request.driver;
             // Ctrl-C (or `stop` on stdin) ends the run between steps, wherever the steps run.
-            let outcome = if controls.stopped() {
+            let outcome = if let Err(failed) = health {
+                Err(failed)
+            } else if controls.stopped() {
                 Err(StepFailed::Runtime(Box::new(Interrupted)))
             } else {
                 let began = Instant::now();
@@ -399,6 +406,7 @@ pub fn run_stepper(
         real_time_factor: if wall > 0.0 { simulated / wall } else { 0.0 },
         trace_rows: rows,
         step_latency: latency.summary(),
+        controller_handoff: stepper.handoff(),
     };
     // The end marker; a failure to write it leaves a file that still reads up to its last step.
     let ended = binary

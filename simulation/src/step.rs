@@ -62,4 +62,13 @@ pub trait Stepper {
     fn step(&mut self, request: &StepRequest) -> Result<(TruthState, Telemetry), StepFailed>;
     /// Ends the run: stops the processes (nothing to do in-process).
     fn finish(&mut self) {}
+    /// Checks, between steps (while the run is paused), that whatever runs the steps can still
+    /// run them: a process that died during a pause is reported then, not at the resume.
+    fn check(&mut self) -> Result<(), StepFailed> {
+        Ok(())
+    }
+    /// The wall time of the hand-offs to the controller, where they cross processes.
+    fn handoff(&self) -> Option<crate::record::latency::Latency> {
+        None
+    }
 }

@@ -206,3 +206,37 @@ fn monitor_lists_runs_and_says_when_none_runs() {
         "{err}"
     );
 }
+
+#[test]
+fn monitors_that_attach_and_detach_mid_run_change_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = scenario(dir.path(), "14dof_20ms_combined_fault", 4.0);
+    let reference = dir.path().join("in_process");
+    let o = run(&s, &reference, &["--in-process"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+
+    // At twice real time the run lasts 2 s: one monitor detaches with Ctrl-C (SIGINT), another
+    // is killed, each once it has shown rows, while the run goes on with the default layout.
+    let out = dir.path().join("multi");
+    let sim = start_paced(&s, &out, "2", &[]);
+    let out_arg = out.display().to_string();
+    for (n, how) in ["-INT", "-KILL"].iter().enumerate() {
+        let (file, path) = output_file(dir.path(), &format!("monitor_{n}.out"));
+        let mut m = monitor(&["--out", &out_arg, "--csv", "--wait-for", "20"])
+            .stdout(file)
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        // Rows shown: the header and at least one row (the time bound only guards a hang).
+        let start = std::time::Instant::now();
+        while lines(&path).len() < 2 {
+            assert!(start.elapsed() < Duration::from_secs(20), "no rows shown");
+            std::thread::sleep(Duration::from_millis(10));
+        }
+        signal(m.id(), how);
+        let _ = m.wait();
+    }
+    let (o, _) = wait_exit(sim, Duration::from_secs(60));
+    assert!(o.status.success(), "{}", stderr(&o));
+    same_files(&reference, &out);
+}

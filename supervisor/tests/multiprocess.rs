@@ -17,12 +17,17 @@ fn three_processes_give_the_in_process_bytes_whatever_the_timing() {
     let o = run(&s, &reference, &["--in-process"]);
     assert!(o.status.success(), "{}", stderr(&o));
 
-    // Every wait strategy but spin (three spinners on two cores would take minutes), twice,
-    // and all three processes pinned to one core.
+    // The default (the plant and the controller taking turns on one core), every wait strategy
+    // but spin (spinners sharing a core would take minutes) in both layouts, some twice, and all
+    // three processes pinned to one core.
     for (n, args) in [
-        &["--wait", "block"][..],
+        &[][..],
+        &["--wait", "block"],
         &["--wait", "spin-then-block:20"],
         &["--wait", "block"],
+        &["--layout", "free", "--wait", "yield-then-block:200"],
+        &["--layout", "free", "--wait", "spin-then-block:20"],
+        &["--layout", "pair", "--wait", "block"],
         &["--pin", "0"],
     ]
     .iter()
@@ -34,14 +39,17 @@ fn three_processes_give_the_in_process_bytes_whatever_the_timing() {
         assert!(o.status.success(), "{wait}: {}", stderr(&o));
         same_files(&reference, &out);
     }
-    // The controller sleeps 0-2 ms before a quarter of its answers.
-    let out = dir.path().join("jitter");
-    let o = command(&s, &out, &["--wait", "block"])
-        .env("VDYN_TEST_CONTROLLER_JITTER", "12345")
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", stderr(&o));
-    same_files(&reference, &out);
+    // The controller sleeps 0-2 ms before a quarter of its answers, with the default waits and
+    // with blocking ones.
+    for (n, args) in [&[][..], &["--wait", "block"]].iter().enumerate() {
+        let out = dir.path().join(format!("jitter_{n}"));
+        let o = command(&s, &out, args)
+            .env("VDYN_TEST_CONTROLLER_JITTER", "12345")
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", stderr(&o));
+        same_files(&reference, &out);
+    }
     // A CPU hog on every core beside the run.
     let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
     let hogs: Vec<_> = (0..2)
@@ -57,7 +65,7 @@ fn three_processes_give_the_in_process_bytes_whatever_the_timing() {
         })
         .collect();
     let out = dir.path().join("hog");
-    let o = run(&s, &out, &["--wait", "spin-then-block:20"]);
+    let o = run(&s, &out, &[]);
     stop.store(true, std::sync::atomic::Ordering::Relaxed);
     for h in hogs {
         h.join().unwrap();
@@ -66,9 +74,11 @@ fn three_processes_give_the_in_process_bytes_whatever_the_timing() {
     same_files(&reference, &out);
 }
 
-/// Starts a long run and waits until both children are up and stepping.
+/// Starts a long run and waits until both children are up and stepping. 120 s of simulated
+/// time (240 000 steps): several seconds even at the fast lock-step's pace, so the faults below
+/// strike a run that is still going.
 fn start_long(dir: &Path, name: &str, extra: &[&str]) -> (Child, PathBuf, u32, u32) {
-    let s = scenario(dir, "14dof_20ms", 10.0);
+    let s = scenario(dir, "14dof_20ms", 120.0);
     let out = dir.join(name);
     let mut child = command(&s, &out, extra)
         .stdout(Stdio::null())
@@ -366,4 +376,58 @@ fn delays_and_jitter_inside_the_handshake_give_the_same_bytes_in_three_processes
         std::fs::read(plain.join("trace.csv")).unwrap()
             != std::fs::read(out.join("trace.csv")).unwrap()
     );
+}
+
+/// CPU time (user + system) a process has used, in clock ticks, from /proc.
+fn cpu_ticks(pid: u32) -> u64 {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).unwrap();
+    // Fields after the command name, which is in parentheses and may hold spaces.
+    let rest = &stat[stat.rfind(')').unwrap() + 2..];
+    let fields: Vec<&str> = rest.split(' ').collect();
+    // utime and stime are fields 14 and 15 of the line, 12 and 13 after the name and state.
+    fields[11].parse::<u64>().unwrap() + fields[12].parse::<u64>().unwrap()
+}
+
+#[test]
+fn a_paused_run_holds_its_plant_idle_and_reports_a_child_killed_meanwhile() {
+    use std::io::Write;
+    let dir = tempfile::tempdir().unwrap();
+    let s = scenario(dir.path(), "14dof_20ms", 120.0);
+    let out = dir.path().join("paused");
+    let mut child = command(&s, &out, &[])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stdin = child.stdin.take().unwrap();
+    let start = Instant::now();
+    let (plant, controller) = loop {
+        let plant = child_pid(child.id(), "plant-process");
+        let controller = child_pid(child.id(), "controller-process");
+        if let (Some(p), Some(c)) = (plant, controller) {
+            break (p, c);
+        }
+        assert!(start.elapsed() < Duration::from_secs(20), "no children");
+        std::thread::sleep(Duration::from_millis(5));
+    };
+    std::thread::sleep(Duration::from_millis(200));
+    writeln!(stdin, "pause").unwrap();
+    // The plant runs to the end of its window (at most 512 steps) and then waits blocked: over
+    // a second it uses next to no CPU. A plant that kept stepping or spinning would use most of
+    // the second; the bound (a quarter of it, at 100 ticks a second) leaves room for the
+    // liveness checks and the window's last steps on a slow machine.
+    std::thread::sleep(Duration::from_millis(300));
+    let before = cpu_ticks(plant);
+    std::thread::sleep(Duration::from_millis(1000));
+    let used = cpu_ticks(plant) - before;
+    assert!(used < 25, "the paused plant used {used} ticks in 1 s");
+    // A child killed during the pause is reported while the run is still paused (no resume).
+    signal(controller, "-KILL");
+    let (o, took) = wait_exit(child, Duration::from_secs(20));
+    let err = stderr(&o);
+    println!("reported after {took:?}: {err}");
+    assert!(!o.status.success());
+    assert!(err.contains("the controller process died"), "{err}");
+    drop(stdin);
 }

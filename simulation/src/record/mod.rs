@@ -58,9 +58,13 @@ pub struct Timing {
     pub real_time_factor: f64,
     /// Rows written to the trace.
     pub trace_rows: u64,
-    /// Wall-clock time of each step as the run loop saw it: the round trip to the plant (and
-    /// the controller, on its control steps), without recording.
+    /// Wall-clock time of each step as the run loop saw it, without recording: in one process
+    /// the plant's step (and the controller's, on its control steps); across processes the wait
+    /// for the plant's record of the step (near zero while the plant runs ahead of the recording).
     pub step_latency: latency::Latency,
+    /// Across processes: the hand-off to the controller at each control step, measurement out to
+    /// command back, as the plant process timed it (`None` in one process, where it is a call).
+    pub controller_handoff: Option<latency::Latency>,
 }
 
 /// Writes `value` as pretty JSON, with a final newline.

@@ -52,7 +52,14 @@ pub fn stderr(o: &Output) -> String {
 }
 
 pub fn same_files(a: &Path, b: &Path) {
-    for f in ["trace.csv", "summary.json"] {
+    // trace.bin too, when the reference wrote one (a run does; a batch or a replay does not).
+    let binary = a.join("trace.bin").is_file();
+    let files: &[&str] = if binary {
+        &["trace.csv", "summary.json", "trace.bin"]
+    } else {
+        &["trace.csv", "summary.json"]
+    };
+    for &f in files {
         let x = std::fs::read(a.join(f)).unwrap();
         let y = std::fs::read(b.join(f)).unwrap();
         assert!(
