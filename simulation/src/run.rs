@@ -268,7 +268,7 @@ pub fn run_stepper(
                 std::thread::sleep(Duration::from_millis(5));
                 paused_for += Duration::from_millis(5);
                 // A process that dies during a pause is reported now, not at the resume.
-                if paused_for.as_millis() % 50 == 0 {
+                if paused_for.as_millis().is_multiple_of(50) {
                     health = stepper.check();
                 }
             }
