@@ -431,3 +431,30 @@ fn a_paused_run_holds_its_plant_idle_and_reports_a_child_killed_meanwhile() {
     assert!(err.contains("the controller process died"), "{err}");
     drop(stdin);
 }
+
+#[test]
+fn the_children_of_a_killed_supervisor_leave() {
+    let dir = tempfile::tempdir().unwrap();
+    let (mut child, _, plant, controller) = start_long(dir.path(), "orphans", &[]);
+    let supervisor = child.id();
+    signal(supervisor, "-KILL");
+    let _ = child.wait();
+    // The plant sees the supervisor's node die at its next wait (at the latest the end of its
+    // window), the controller sees the plant go. 20 s only guards against a hang.
+    let start = Instant::now();
+    let alive = |pid: u32| {
+        std::fs::read_to_string(format!("/proc/{pid}/stat"))
+            .map(|s| !s.contains(") Z"))
+            .unwrap_or(false)
+    };
+    while alive(plant) || alive(controller) {
+        assert!(
+            start.elapsed() < Duration::from_secs(20),
+            "plant alive {}, controller alive {}",
+            alive(plant),
+            alive(controller)
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    println!("children gone {:?} after the supervisor", start.elapsed());
+}
