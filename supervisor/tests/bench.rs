@@ -1,6 +1,8 @@
-//! `supervisor bench`: the JSON report has a row per transport and wait strategy with sane
-//! percentiles, a short lock-step runs, bad input is refused cleanly, and the echo child never
-//! outlives a killed benchmark. No timing thresholds: speed belongs in the benchmark's output.
+//! `supervisor bench`: the report has a row per transport, layout and wait strategy with sane
+//! percentiles, a short lock-step reports each layout and wait with the controller hand-off,
+//! `--json` prints the report that `--out` writes, bad input is refused cleanly, and the echo
+//! child never outlives a killed benchmark. No timing thresholds: speed belongs in the
+//! benchmark's output.
 
 use serde_json::Value;
 use std::path::Path;
@@ -18,14 +20,16 @@ fn bench(args: &[&str]) -> Output {
         .unwrap()
 }
 
-fn entries(json: &Path) -> Vec<Value> {
-    let v: Value = serde_json::from_str(&std::fs::read_to_string(json).unwrap()).unwrap();
-    v["entries"].as_array().unwrap().clone()
+fn report(json: &Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(json).unwrap()).unwrap()
+}
+
+fn entries(report: &Value) -> Vec<Value> {
+    report["entries"].as_array().unwrap().clone()
 }
 
 /// Every percentile positive and p50 <= p90 <= p99 <= p99.9 <= p99.99 <= max.
-fn check_percentiles(e: &Value) {
-    let l = &e["latency"];
+fn check_latency(l: &Value, e: &Value) {
     let p: Vec<f64> = [
         "p50_us", "p90_us", "p99_us", "p999_us", "p9999_us", "max_us",
     ]
@@ -34,54 +38,82 @@ fn check_percentiles(e: &Value) {
     .collect();
     assert!(p[0] > 0.0, "{e}");
     assert!(p.windows(2).all(|w| w[0] <= w[1]), "not monotonic: {e}");
+}
+
+fn check_percentiles(e: &Value) {
+    check_latency(&e["latency"], e);
     assert!(e["per_second"].as_f64().unwrap() > 0.0, "{e}");
 }
 
+/// (transport, layout, wait) of every row.
+fn names(rows: &[Value]) -> Vec<(String, String, String)> {
+    rows.iter()
+        .map(|e| {
+            let s = |k: &str| e[k].as_str().unwrap().to_string();
+            (s("transport"), s("layout"), s("wait"))
+        })
+        .collect()
+}
+
+fn owned(rows: &[(&str, &str, &str)]) -> Vec<(String, String, String)> {
+    rows.iter()
+        .map(|(t, l, w)| (t.to_string(), l.to_string(), w.to_string()))
+        .collect()
+}
+
 #[test]
-fn transports_report_a_row_per_transport_and_wait() {
+fn transports_report_a_row_per_transport_layout_and_wait() {
     let dir = tempfile::tempdir().unwrap();
     let json = dir.path().join("x.json");
     let o = bench(&[
         "--round-trips",
-        "2000",
+        "500",
+        "--warmup",
+        "50",
         "--skip-lockstep",
         "--out",
         json.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let rows = entries(&json);
-    let names: Vec<(String, String)> = rows
-        .iter()
-        .map(|e| {
-            (
-                e["transport"].as_str().unwrap().to_string(),
-                e["wait"].as_str().unwrap().to_string(),
-            )
-        })
-        .collect();
-    let expected = [
-        ("iceoryx2", "spin"),
-        ("iceoryx2", "spin-then-block:20"),
-        ("iceoryx2", "block"),
-        ("unix-socket", "blocking read"),
-    ];
-    assert_eq!(
-        names,
-        expected.map(|(t, w)| (t.to_string(), w.to_string())),
-        "rows"
-    );
+    let r = report(&json);
+    let rows = entries(&r);
+    // The lock-step's own sample sizes, a measurement out and a command back.
+    assert!(r["ping_bytes"].as_u64().unwrap() > 16, "{r}");
+    assert!(r["pong_bytes"].as_u64().unwrap() > 16, "{r}");
+    let waits = ["spin-then-block:20", "yield-then-block:200", "block"];
+    let mut expected: Vec<(&str, &str, &str)> =
+        waits.iter().map(|w| ("iceoryx2", "free", *w)).collect();
+    // A pair needs a second core; with one, its rows are skipped.
+    let pair = !r["pair_core"].is_null();
+    if pair {
+        expected.extend(waits.iter().map(|w| ("iceoryx2", "pair", *w)));
+    }
+    expected.push(("unix-socket", "free", "blocking read"));
+    assert_eq!(names(&rows), owned(&expected), "rows");
     for e in &rows {
-        assert_eq!(e["latency"]["samples"], 2000, "{e}");
+        assert_eq!(e["latency"]["samples"], 500, "{e}");
         assert_eq!(e["processes"], 2, "{e}");
+        assert!(e["handoff"].is_null(), "{e}");
+        if e["layout"] == "pair" {
+            assert_eq!(e["cores"], 1, "{e}");
+        }
         check_percentiles(e);
     }
+    // Without the lock-step there is nothing to compare the ping-pong with.
+    assert!(r["ratios"]["steps_per_second"].is_null(), "{r}");
+    assert!(r["ratios"]["handoff_p50"].is_null(), "{r}");
     let table = String::from_utf8_lossy(&o.stdout);
-    assert!(table.contains("| transport | wait |"), "{table}");
-    assert_eq!(table.lines().filter(|l| l.starts_with("| ")).count(), 5);
+    assert!(table.contains("| transport | layout | wait |"), "{table}");
+    assert_eq!(
+        table.lines().filter(|l| l.starts_with("| ")).count(),
+        1 + rows.len(),
+        "{table}"
+    );
+    assert!(!table.contains("hand-off"), "{table}");
 }
 
 #[test]
-fn a_short_lockstep_reports_each_wait_and_in_process() {
+fn a_short_lockstep_reports_each_layout_and_wait_with_its_handoff() {
     let dir = tempfile::tempdir().unwrap();
     let s = scenario(dir.path(), "14dof_20ms", 0.5);
     let json = dir.path().join("y.json");
@@ -89,36 +121,80 @@ fn a_short_lockstep_reports_each_wait_and_in_process() {
         "--skip-transports",
         "--scenario",
         s.to_str().unwrap(),
+        "--json",
         "--out",
         json.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let rows = entries(&json);
-    let waits: Vec<&str> = rows.iter().map(|e| e["wait"].as_str().unwrap()).collect();
-    assert_eq!(
-        waits,
-        [
-            "none",
-            "spin-then-block:20",
-            "block",
-            "spin-then-block:20, monitored",
-            "block, pinned"
-        ]
+    // `--json` prints what `--out` writes, and nothing else.
+    let printed: Value = serde_json::from_slice(&o.stdout)
+        .unwrap_or_else(|e| panic!("{e}: {}", String::from_utf8_lossy(&o.stdout)));
+    let r = report(&json);
+    assert_eq!(printed, r);
+    let rows = entries(&r);
+    let pair = !r["pair_core"].is_null();
+    let mut expected = vec![("in-process", "free", "none")];
+    for (layout, wait) in [
+        ("pair", "yield-then-block:200"),
+        ("pair", "block"),
+        ("pair", "spin-then-block:20"),
+        ("free", "yield-then-block:200"),
+        ("free", "spin-then-block:20"),
+        ("free", "block"),
+    ] {
+        if pair || layout == "free" {
+            expected.push(("lock-step", layout, wait));
+        }
+    }
+    expected.push(("lock-step", "pinned", "block"));
+    let default_layout = if pair { "pair" } else { "free" };
+    expected.push(("lock-step", default_layout, "yield-then-block:200"));
+    assert_eq!(names(&rows), owned(&expected), "rows");
+    let monitored: Vec<bool> = rows
+        .iter()
+        .map(|e| e["monitored"].as_bool().unwrap())
+        .collect();
+    assert!(
+        monitored[..rows.len() - 1].iter().all(|m| !m),
+        "{monitored:?}"
     );
+    assert!(monitored[rows.len() - 1]);
+    let mut handoffs = Vec::new();
     for e in &rows {
         // 0.5 s of 0.5 ms steps.
         assert_eq!(e["latency"]["samples"], 1000, "{e}");
         assert_eq!(e["unit"], "step", "{e}");
         check_percentiles(e);
+        if e["transport"] == "lock-step" {
+            let h = &e["handoff"];
+            assert!(h.is_object(), "no hand-off: {e}");
+            check_latency(h, e);
+            handoffs.push(h["samples"].as_u64().unwrap());
+        } else {
+            assert!(e["handoff"].is_null(), "{e}");
+        }
     }
+    // One hand-off per control step, the same steps in every run.
+    assert!(handoffs[0] > 0 && handoffs[0] <= 1000, "{handoffs:?}");
+    assert!(handoffs.iter().all(|&n| n == handoffs[0]), "{handoffs:?}");
     assert_eq!(rows[0]["processes"], 1);
     assert_eq!(rows[1]["processes"], 3);
-    // The monitored run counts the monitor's process; the pinned one runs on one core.
-    assert_eq!(rows[3]["processes"], 4);
+    // The pinned run runs on one core; the monitored one counts the monitor's process.
+    let pinned = &rows[rows.len() - 2];
     assert_eq!(
-        (rows[4]["processes"].as_u64(), rows[4]["cores"].as_u64()),
+        (pinned["processes"].as_u64(), pinned["cores"].as_u64()),
         (Some(3), Some(1))
     );
+    assert_eq!(rows[rows.len() - 1]["processes"], 4);
+    // The steps ratio needs only the lock-step; the hand-off ratio needs the ping-pong too.
+    let ratios = &r["ratios"];
+    assert_eq!(ratios["layout"], default_layout, "{ratios}");
+    assert_eq!(ratios["wait"], "yield-then-block:200", "{ratios}");
+    assert!(
+        ratios["steps_per_second"].as_f64().unwrap() > 0.0,
+        "{ratios}"
+    );
+    assert!(ratios["handoff_p50"].is_null(), "{ratios}");
 }
 
 #[test]
@@ -137,6 +213,17 @@ fn bad_input_is_refused_with_a_message() {
     let o = bench(&["--peer-timeout", "0", "--skip-lockstep"]);
     assert!(!o.status.success());
     assert!(stderr(&o).contains("--peer-timeout"), "{}", stderr(&o));
+    let o = bench(&["--skip-lockstep", "--skip-transports"]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("--skip-transports"), "{}", stderr(&o));
+    // Nothing measured, nothing printed: not even half a JSON document.
+    let o = bench(&["--round-trips", "0", "--skip-lockstep", "--json"]);
+    assert!(!o.status.success());
+    assert!(
+        o.stdout.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
 }
 
 /// Running, not gone and not a zombie.
@@ -153,7 +240,7 @@ fn alive(pid: u32) -> bool {
 
 #[test]
 fn the_echo_leaves_when_the_benchmark_is_killed() {
-    // The spin row of a benchmark far too long to finish, killed while it runs.
+    // The first row of a benchmark far too long to finish, killed while it runs.
     let mut b = Command::new(env!("CARGO_BIN_EXE_supervisor"))
         .args(["bench", "--round-trips", "1000000000", "--skip-lockstep"])
         .stdout(Stdio::null())

@@ -1,4 +1,5 @@
-//! `supervisor bench`: round-trip latencies of the transports and the lock-step; and the hidden
+//! `supervisor bench`: round-trip latencies of the transports with the lock-step's sample sizes,
+//! the lock-step's steps and controller hand-offs per layout and wait strategy; and the hidden
 //! echo process it starts.
 
 use super::controls;
@@ -24,11 +25,12 @@ pub struct BenchArgs {
     /// 20 000 steps].
     #[arg(long)]
     pub scenario: Option<PathBuf>,
-    /// Also run the lock-step with `--wait spin` (three spinners on two cores: about 100 s).
+    /// Also measure `--wait spin`: the iceoryx2 ping-pong and the lock-step, in the free layout
+    /// only (spinners sharing a core take turns only when the scheduler preempts one).
     #[arg(long)]
     pub with_spin: bool,
     /// Measure the transports only, not the lock-step.
-    #[arg(long, conflicts_with_all = ["skip_transports", "scenario", "with_spin"])]
+    #[arg(long, conflicts_with_all = ["skip_transports", "scenario"])]
     pub skip_lockstep: bool,
     /// Measure the lock-step only, not the transports.
     #[arg(long)]
@@ -36,6 +38,9 @@ pub struct BenchArgs {
     /// Write every number to this JSON file.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Print the report as JSON (what `--out` writes) instead of the Markdown tables.
+    #[arg(long)]
+    pub json: bool,
     /// Seconds to wait for an answer from a live process before calling it hung.
     #[arg(long, default_value_t = 10.0)]
     pub peer_timeout: f64,
@@ -55,7 +60,8 @@ pub struct BenchEchoArgs {
     pub wait: String,
 }
 
-/// `supervisor bench`: measures, prints the table, writes the JSON.
+/// `supervisor bench`: measures, prints the tables (or the JSON with `--json`), writes the JSON
+/// to `--out`.
 pub fn bench(args: BenchArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
     let invalid = |m: String| CliError::Bench(Box::new(BenchError::Invalid(m)));
     if !(args.peer_timeout.is_finite() && args.peer_timeout > 0.0) {
@@ -88,15 +94,21 @@ pub fn bench(args: BenchArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
         simulation::record::write_json(out, &report)
             .map_err(|e| CliError::Bench(Box::new(e.into())))?;
     }
+    if args.json {
+        let text = serde_json::to_string_pretty(&report)
+            .map_err(|e| CliError::Stdout(std::io::Error::other(e)))?;
+        writeln!(stdout, "{text}").map_err(CliError::Stdout)?;
+        return Ok(());
+    }
     let mut text = format!(
-        "{} cores; latencies in µs; transports: {} round trips after {} unrecorded, {} B out and \
-         {} B back",
-        report.cores,
-        report.round_trips,
-        report.warmup,
-        bench::PING_BYTES,
-        bench::PONG_BYTES
+        "{} cores; latencies in µs; transports: {} round trips after {} unrecorded, {} B out (a \
+         measurement sample) and {} B back (a command sample)",
+        report.cores, report.round_trips, report.warmup, report.ping_bytes, report.pong_bytes
     );
+    match report.pair_core {
+        Some(core) => text.push_str(&format!("; pair: core {core}")),
+        None => text.push_str("; pair: skipped (fewer than 2 cores allowed)"),
+    }
     if let (Some(file), Some(steps)) = (&report.scenario, report.scenario_steps) {
         text.push_str(&format!(
             "; lock-step: {file}, {steps} steps (per s: steps)"

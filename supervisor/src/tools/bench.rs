@@ -1,51 +1,73 @@
-//! `supervisor bench`: what a round trip between processes costs on this machine, and what the
-//! lock-step pays for it.
+//! `supervisor bench`: what the lock-step's one hand-off between processes costs on this
+//! machine, and what the lock-step pays for it, in one run.
 //!
-//! The lock-step (docs/lockstep.md) makes one round trip to the plant process per plant step, and
-//! the plant one to the controller process per control period; nothing overlaps, so every
-//! microsecond of a hand-off, and every scheduler stall of a waiting process, is paid in full by
-//! the step. A mean hides that: one step in ten thousand that waits for a kernel tick (4 ms at
-//! 250 Hz) costs more than the other 9999 together. So every figure here is a latency histogram
-//! ([`LatencyHistogram`]) up to p99.99 and the maximum.
+//! The lock-step (docs/lockstep.md) has one hand-off on its critical path: at each control
+//! period the plant process sends the controller process a [`MeasurementSample`] and waits for
+//! its [`CommandSample`]. In between the plant steps on its own within a window the supervisor
+//! grants, and the supervisor records the plant's streamed records beside it. Nothing overlaps
+//! the hand-off, so every microsecond of it, and every scheduler stall of a waiting process, is
+//! paid in full. A mean hides that: one hand-off in ten thousand that waits for a kernel tick
+//! (4 ms at 250 Hz) costs more than the other 9999 together. So every figure here is a latency
+//! histogram ([`LatencyHistogram`]) up to p99.99 and the maximum.
 //!
 //! What is measured, each as its own row:
-//! 1. **iceoryx2 pub-sub**: the supervisor and a child process (this executable re-run as the
-//!    hidden `bench-echo` role) ping-pong a 400-byte [`Ping`] and a 200-byte [`Pong`], sent by
-//!    loan through the project's own [`channel::Sender`] / [`channel::Receiver`], that is the
-//!    very transport of the lock-step, for each [`WaitStrategy`]: `spin`, `spin-then-block:20`
-//!    and `block`. A per-run service prefix ([`run_prefix`]) keeps runs apart.
-//! 2. **UNIX stream socket**: the same child shape and message sizes over a
+//! 1. **iceoryx2 pub-sub**, the floor of the hand-off: this process and a child (this executable
+//!    re-run as the hidden `bench-echo` role) ping-pong a [`Ping`] of exactly the size of a
+//!    measurement sample ([`PING_BYTES`]) and a [`Pong`] of exactly the size of a command sample
+//!    ([`PONG_BYTES`]), sent by loan through the project's own [`channel::Sender`] /
+//!    [`channel::Receiver`], the very transport and waits of the lock-step. One row per wait
+//!    strategy of [`transport_waits`] (`spin` only with `--with-spin`) in each layout: `free`
+//!    (wherever the scheduler puts the two) and `pair` (both pinned to the last allowed core,
+//!    where the default layout of a run, [`Layout::Pair`], puts the plant and the controller;
+//!    skipped when fewer than 2 cores are allowed, where it would be `free`; never with `spin`:
+//!    two spinners sharing a core hand it over only when the scheduler preempts one, a tick each
+//!    way). A per-row service prefix ([`run_prefix`]) keeps the rows apart.
+//! 2. **UNIX stream socket**, free layout: the same child shape and message sizes over a
 //!    [`std::os::unix::net::UnixStream`] with blocking reads (the parent's read has a timeout of
 //!    `--peer-timeout`, so a hung child is reported, not waited for forever): the kernel's
 //!    blocking hand-off, for comparison.
-//! 3. **The lock-step itself**: a scenario (by default the 14-DOF thesis case with the combined
-//!    fault, 20 000 steps of 0.5 ms) through [`run_multi`] with each wait strategy (`spin`
-//!    only with `--with-spin`: three spinners on two cores take about 100 s), and in-process
-//!    ([`simulation::run::run`]) as the floor, and all three pinned to core 0 with `block` (`run --pin`); the step latency is the run's own `timing.json` figure
-//!    (`step_latency`: the round trip to the plant, and to the controller on its control steps,
-//!    including their computation, 2.7 µs a plant step and 0.4 µs a control step).
+//! 3. **The lock-step**: a scenario (by default the 14-DOF thesis case with the combined fault,
+//!    20 000 plant steps of 0.5 ms, a control period every second step) in-process
+//!    ([`simulation::run::run_stepper`] over [`simulation::in_process::InProcess`]: the
+//!    reference, one thread that steps and records in turn, which three processes can pass since
+//!    their recording runs beside the stepping); through [`run_multi`] for each layout and wait strategy of [`lockstep_runs`],
+//!    the default ([`Layout::default`] with [`DEFAULT_WAIT`]) first; all three processes pinned
+//!    to core 0 with `block` in the free layout (what `run --pin 0` does); and the default with
+//!    a CSV monitor process attached for the whole run (what a monitor costs the loop). Each row
+//!    has the steps per second and the run's own `timing.json` step latency (`step_latency`;
+//!    across processes the supervisor's wait for the plant's record of the step, near zero while
+//!    the plant runs ahead of the recording), and, across processes, the controller hand-off as
+//!    the plant process timed it (`controller_handoff`: measurement out to command back, the
+//!    controller's computation included), to compare with the ping-pong of the same layout and
+//!    wait strategy. That is the bare transport's cost, not a strict floor: a tight ping-pong
+//!    hands the core over at other moments than the lock-step, whose processes compute between
+//!    hand-offs, and in the free layout the scheduler may place the two differently.
+//!
+//! Two ratios sum it up ([`Ratios`]): the default three-process run's steps per second over the
+//! in-process run's (what running as three processes costs overall; the target is at least
+//! [`STEPS_TARGET`]), and the default run's hand-off p50 over the raw ping-pong p50 of the same
+//! layout and wait strategy (what the lock-step adds to the bare transport; the target is at
+//! most [`HANDOFF_TARGET`]).
 //!
 //! Each transport row first runs `--warmup` round trips unrecorded (page faults, caches, the
 //! first wake-ups), then records `--round-trips` of them, each timed with [`Instant`] around the
-//! send and the receive. The lock-step rows are the runs as they are, with no warm-up.
-//!
-//! What to compare with (the team's NOTES-iceoryx2.md, kept beside the repository, measured on a 2-vCPU VM like this one): iceoryx2 spin
-//! with a core each 1.45-1.9 µs p50 and 8-10 µs p99.9; iceoryx2 event blocking across cores
-//! 18-20 µs p50; a UNIX stream socket across cores 9.3-9.7 µs p50; and, with three processes on
-//! two cores, a p99.99 of 4-8 ms: a stall of one scheduler tick, which the lock-step pays.
+//! send and the receive. The lock-step rows are the runs as they are, with no warm-up. A row
+//! that pins (`pair`, the pinned lock-step) pins this thread for that row only, before it starts
+//! its children, which inherit the pin; the previous set of cores is restored after the row.
 //!
 //! The child never outlives the benchmark: the iceoryx2 echo watches the supervisor's node (dead
 //! or gone within [`channel::LIVENESS_PERIOD`]), and the socket echo stops when its read returns
 //! end of file, which the kernel delivers when the supervisor's socket closes, however it died.
 
 use iceoryx2::prelude::ZeroCopySend;
+use runtime::affinity::{self, PinError};
 use runtime::channel::{self, ChannelError, Receiver, RecvError, Sender, Wait, WaitStrategy};
 use runtime::child::{ChildProcess, SpawnError};
 use runtime::child_side::{CONNECT_TIMEOUT, FOREVER};
 use runtime::liveness::{self, PollError, poll_until};
 use runtime::services::{Service, run_prefix};
-use runtime::supervisor::{MultiOptions, run_multi};
-use runtime::wire::Role;
+use runtime::supervisor::{DEFAULT_WAIT, Layout, MultiOptions, run_multi};
+use runtime::wire::{CommandSample, MeasurementSample, Role};
 use serde::Serialize;
 use simulation::record::RecordError;
 use simulation::record::latency::{Latency, LatencyHistogram};
@@ -64,17 +86,75 @@ const PING: Service<Ping> = Service::new("bench-ping");
 /// The pong service of the iceoryx2 rows.
 const PONG: Service<Pong> = Service::new("bench-pong");
 
-/// Bytes of a ping (supervisor → echo), the size of a lock-step step sample.
-pub const PING_BYTES: usize = 400;
-/// Bytes of a pong (echo → supervisor).
-pub const PONG_BYTES: usize = 200;
+/// Bytes of a ping (bench → echo): a lock-step measurement sample (plant → controller).
+pub const PING_BYTES: usize = std::mem::size_of::<MeasurementSample>();
+/// Bytes of a pong (echo → bench): a lock-step command sample (controller → plant).
+pub const PONG_BYTES: usize = std::mem::size_of::<CommandSample>();
 
-/// The wait strategies of the transport rows, in order.
-pub const TRANSPORT_WAITS: [WaitStrategy; 3] = [
-    WaitStrategy::Spin,
-    WaitStrategy::SpinThenBlock(Duration::from_micros(20)),
-    WaitStrategy::Block,
-];
+/// Bytes of the header of a ping and a pong: sequence number, kind, reserved.
+const HEADER: usize = 16;
+
+/// Bytes a pong copies from its ping: the sequence number and as much payload as both have.
+const ECHOED: usize = if PING_BYTES < PONG_BYTES {
+    PING_BYTES
+} else {
+    PONG_BYTES
+};
+
+/// The lowest steps per second of the default three-process run, as a fraction of the
+/// in-process run's (the issue's target).
+pub const STEPS_TARGET: f64 = 0.7;
+/// The highest hand-off p50 of the default three-process run, as a multiple of the raw
+/// ping-pong p50 of the same layout and wait strategy (the issue's target).
+pub const HANDOFF_TARGET: f64 = 1.5;
+
+/// The wait strategies of the iceoryx2 rows, in order, each once: `spin` (only `with_spin`),
+/// `spin-then-block:20`, the default ([`DEFAULT_WAIT`], `yield-then-block:200`) and `block`.
+pub fn transport_waits(with_spin: bool) -> Vec<WaitStrategy> {
+    let mut waits = Vec::new();
+    if with_spin {
+        waits.push(WaitStrategy::Spin);
+    }
+    for w in [
+        WaitStrategy::SpinThenBlock(Duration::from_micros(20)),
+        DEFAULT_WAIT,
+        WaitStrategy::YieldThenBlock(Duration::from_micros(200)),
+        WaitStrategy::Block,
+    ] {
+        if !waits.contains(&w) {
+            waits.push(w);
+        }
+    }
+    waits
+}
+
+/// The layouts and wait strategies of the three-process lock-step rows, in order, each once:
+/// the default ([`Layout::default`] with [`DEFAULT_WAIT`]) first, then the pair layout with
+/// `block` and `spin-then-block:20`, then the free layout with `yield-then-block:200`,
+/// `spin-then-block:20` and `block`, and with `with_spin` the free layout with `spin` (three
+/// spinners on two cores: one always holds a core its peer needs).
+pub fn lockstep_runs(with_spin: bool) -> Vec<(Layout, WaitStrategy)> {
+    let stb = WaitStrategy::SpinThenBlock(Duration::from_micros(20));
+    let ytb = WaitStrategy::YieldThenBlock(Duration::from_micros(200));
+    let mut runs = vec![(Layout::default(), DEFAULT_WAIT)];
+    let mut rest = vec![
+        (Layout::Pair, ytb),
+        (Layout::Pair, WaitStrategy::Block),
+        (Layout::Pair, stb),
+        (Layout::Free, ytb),
+        (Layout::Free, stb),
+        (Layout::Free, WaitStrategy::Block),
+    ];
+    if with_spin {
+        rest.push((Layout::Free, WaitStrategy::Spin));
+    }
+    for r in rest {
+        if !runs.contains(&r) {
+            runs.push(r);
+        }
+    }
+    runs
+}
 
 /// The default scenario of the lock-step rows, relative to the repository.
 pub const DEFAULT_SCENARIO: &str = "scenarios/14dof_20ms_combined_fault.toml";
@@ -87,10 +167,10 @@ pub mod kind {
     pub const STOP: u32 = 1;
 }
 
-/// Supervisor → echo: 400 bytes.
+/// Bench → echo: [`PING_BYTES`], the size of a [`MeasurementSample`].
 #[repr(C)]
 #[derive(Debug, Clone, Copy, ZeroCopySend)]
-#[type_name("vdyn::bench::Ping@1")]
+#[type_name("vdyn::bench::Ping@2")]
 pub struct Ping {
     /// Sequence number, echoed back.
     pub seq: u64,
@@ -99,13 +179,13 @@ pub struct Ping {
     /// Always 0: completes the 16-byte header before `payload`.
     pub reserved: u32,
     /// Filler to [`PING_BYTES`].
-    pub payload: [u8; PING_BYTES - 16],
+    pub payload: [u8; PING_BYTES - HEADER],
 }
 
-/// Echo → supervisor: 200 bytes.
+/// Echo → bench: [`PONG_BYTES`], the size of a [`CommandSample`].
 #[repr(C)]
 #[derive(Debug, Clone, Copy, ZeroCopySend)]
-#[type_name("vdyn::bench::Pong@1")]
+#[type_name("vdyn::bench::Pong@2")]
 pub struct Pong {
     /// The ping's sequence number.
     pub seq: u64,
@@ -113,12 +193,15 @@ pub struct Pong {
     pub kind: u32,
     /// Always 0: completes the 16-byte header before `payload`.
     pub reserved: u32,
-    /// Filler to [`PONG_BYTES`] (the ping's first bytes).
-    pub payload: [u8; PONG_BYTES - 16],
+    /// Filler to [`PONG_BYTES`]: the ping's payload as far as it goes, then the sequence
+    /// number's low byte.
+    pub payload: [u8; PONG_BYTES - HEADER],
 }
 
-const _: () = assert!(std::mem::size_of::<Ping>() == PING_BYTES);
-const _: () = assert!(std::mem::size_of::<Pong>() == PONG_BYTES);
+// The rows ping-pong the lock-step's own sample sizes, to the byte.
+const _: () = assert!(PING_BYTES > HEADER && PONG_BYTES > HEADER);
+const _: () = assert!(std::mem::size_of::<Ping>() == std::mem::size_of::<MeasurementSample>());
+const _: () = assert!(std::mem::size_of::<Pong>() == std::mem::size_of::<CommandSample>());
 
 impl Ping {
     fn new(seq: u64, kind: u32) -> Self {
@@ -126,15 +209,15 @@ impl Ping {
             seq,
             kind,
             reserved: 0,
-            payload: [seq as u8; PING_BYTES - 16],
+            payload: [seq as u8; PING_BYTES - HEADER],
         }
     }
 }
 
 impl Pong {
     fn answer(p: &Ping) -> Self {
-        let mut payload = [0; PONG_BYTES - 16];
-        payload.copy_from_slice(&p.payload[..PONG_BYTES - 16]);
+        let mut payload = [p.seq as u8; PONG_BYTES - HEADER];
+        payload[..ECHOED - HEADER].copy_from_slice(&p.payload[..ECHOED - HEADER]);
         Self {
             seq: p.seq,
             kind: kind::ROUND_TRIP,
@@ -224,11 +307,19 @@ pub enum BenchError {
         /// The operating system's reason.
         source: std::io::Error,
     },
+    /// A row's processes could not be pinned to their core.
+    #[error("{row}: {source}")]
+    Pin {
+        /// The row, e.g. "iceoryx2, pair".
+        row: String,
+        /// Why the pin failed.
+        source: PinError,
+    },
     /// A lock-step run failed.
-    #[error("lock-step ({wait}): {source}")]
+    #[error("lock-step ({row}): {source}")]
     Run {
-        /// The wait strategy, or "in-process".
-        wait: String,
+        /// The layout and the wait strategy, or "in-process".
+        row: String,
         /// Why the run failed.
         source: Box<RunError>,
     },
@@ -248,7 +339,7 @@ pub struct BenchOptions {
     pub transports: bool,
     /// Run this scenario as the lock-step rows (`None`: no lock-step rows).
     pub scenario: Option<Scenario>,
-    /// Also run the lock-step with `spin`.
+    /// Also measure `spin`: the iceoryx2 rows, and the lock-step in the free layout.
     pub with_spin: bool,
     /// How long to wait for an answer from a live process.
     pub timeout: Duration,
@@ -263,9 +354,14 @@ pub struct BenchOptions {
 pub struct Entry {
     /// `iceoryx2`, `unix-socket`, `lock-step` or `in-process`.
     pub transport: String,
+    /// Where the processes ran: `free`, `pair` (see the module doc), or `pinned` (every
+    /// process on core 0).
+    pub layout: String,
     /// The wait strategy (`blocking read` for the socket, `none` in-process).
     pub wait: String,
-    /// What one sample is: `round trip` or `step`.
+    /// A CSV monitor process was attached for the whole run.
+    pub monitored: bool,
+    /// What one sample of `latency` is: `round trip` or `step`.
     pub unit: String,
     /// Processes taking part.
     pub processes: u32,
@@ -273,32 +369,118 @@ pub struct Entry {
     pub cores: usize,
     /// The latency of one round trip or step.
     pub latency: Latency,
+    /// Across processes, the lock-step's hand-off to the controller at each control step as the
+    /// plant process timed it (measurement out to command back); `None` for the other rows.
+    pub handoff: Option<Latency>,
     /// Round trips or steps per wall-clock second.
     pub per_second: f64,
     /// Wall-clock time of the recorded part \[s\].
     pub wall_s: f64,
 }
 
-/// Everything `supervisor bench` measured (what `--out` writes).
+/// The two figures of merit of the default three-process run (module doc).
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct Ratios {
+    /// The default layout of a three-process run.
+    pub layout: String,
+    /// The default wait strategy of a three-process run.
+    pub wait: String,
+    /// The default run's steps per second over the in-process run's (`None`: one of the two
+    /// did not run).
+    pub steps_per_second: Option<f64>,
+    /// [`STEPS_TARGET`].
+    pub steps_per_second_target: f64,
+    /// The default run's hand-off p50 over the p50 of the iceoryx2 ping-pong in the same layout
+    /// with the same wait strategy (`None`: one of the two did not run).
+    pub handoff_p50: Option<f64>,
+    /// [`HANDOFF_TARGET`].
+    pub handoff_p50_target: f64,
+}
+
+/// Everything `supervisor bench` measured (what `--out` and `--json` write).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct BenchReport {
     /// Cores available to this process.
     pub cores: usize,
+    /// The core of the `pair` rows (the last allowed), `None` with fewer than 2 cores allowed
+    /// (no `pair` rows then).
+    pub pair_core: Option<usize>,
     /// Recorded round trips per transport row.
     pub round_trips: u64,
     /// Unrecorded round trips before them.
     pub warmup: u64,
+    /// Bytes of a ping, a lock-step measurement sample.
+    pub ping_bytes: usize,
+    /// Bytes of a pong, a lock-step command sample.
+    pub pong_bytes: usize,
     /// The lock-step's scenario file, if it ran.
     pub scenario: Option<String>,
     /// The lock-step's steps, if it ran.
     pub scenario_steps: Option<u64>,
     /// The rows, in the order measured.
     pub entries: Vec<Entry>,
+    /// The default run against the in-process run and the raw ping-pong.
+    pub ratios: Ratios,
+}
+
+impl BenchReport {
+    /// The three-process lock-step row of `layout` and `wait`, without a monitor.
+    pub fn lockstep(&self, layout: Layout, wait: WaitStrategy) -> Option<&Entry> {
+        self.entries.iter().find(|e| {
+            e.transport == "lock-step"
+                && !e.monitored
+                && e.layout == layout.name()
+                && e.wait == wait.name()
+        })
+    }
+
+    /// The iceoryx2 ping-pong row of `layout` (its name) and `wait`.
+    pub fn ping_pong(&self, layout: &str, wait: &str) -> Option<&Entry> {
+        self.entries
+            .iter()
+            .find(|e| e.transport == "iceoryx2" && e.layout == layout && e.wait == wait)
+    }
+
+    /// The in-process row.
+    pub fn in_process(&self) -> Option<&Entry> {
+        self.entries.iter().find(|e| e.transport == "in-process")
+    }
+
+    fn ratios(&self) -> Ratios {
+        let (layout, wait) = (Layout::default(), DEFAULT_WAIT);
+        let default = self.lockstep(layout, wait);
+        let steps_per_second = match (default, self.in_process()) {
+            (Some(d), Some(i)) if i.per_second > 0.0 => Some(d.per_second / i.per_second),
+            _ => None,
+        };
+        let raw = self.ping_pong(layout.name(), &wait.name());
+        let handoff_p50 = match (default.and_then(|d| d.handoff), raw) {
+            (Some(h), Some(r)) if r.latency.p50_us > 0.0 => Some(h.p50_us / r.latency.p50_us),
+            _ => None,
+        };
+        Ratios {
+            layout: layout.name().into(),
+            wait: wait.name(),
+            steps_per_second,
+            steps_per_second_target: STEPS_TARGET,
+            handoff_p50,
+            handoff_p50_target: HANDOFF_TARGET,
+        }
+    }
 }
 
 /// The cores this process may run on.
 pub fn cores() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// The core of the `pair` rows: the last this thread may run on, as [`Layout::Pair`] chooses;
+/// `None` with fewer than 2 (a pair would be the free layout).
+pub fn pair_core() -> Option<usize> {
+    let allowed = affinity::allowed_cores();
+    (allowed.len() >= 2)
+        .then(|| allowed.last().copied())
+        .flatten()
 }
 
 /// The default lock-step scenario: [`DEFAULT_SCENARIO`] under the current directory, else in the
@@ -314,7 +496,7 @@ pub fn default_scenario() -> PathBuf {
     if built.is_file() { built } else { here }
 }
 
-/// Runs every benchmark of `o`, telling `progress` what starts.
+/// Runs every benchmark of `o`, telling `progress` what starts and what is skipped.
 pub fn run(o: &BenchOptions, progress: &mut dyn FnMut(&str)) -> Result<BenchReport, BenchError> {
     if o.transports && o.round_trips == 0 {
         return Err(BenchError::Invalid(
@@ -326,75 +508,106 @@ pub fn run(o: &BenchOptions, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
             "--round-trips plus --warmup is too large".into(),
         ));
     }
+    let pair = pair_core();
     let mut entries = Vec::new();
     if o.transports {
-        for wait in TRANSPORT_WAITS {
-            progress(&format!(
-                "iceoryx2 pub-sub, {}: {} round trips",
-                wait.name(),
-                o.round_trips
-            ));
-            entries.push(iceoryx2_round_trips(o, wait)?);
+        for layout in [Layout::Free, Layout::Pair] {
+            let core = match (layout, pair) {
+                (Layout::Free, _) => None,
+                (Layout::Pair, Some(core)) => Some(core),
+                (Layout::Pair, None) => {
+                    progress("iceoryx2 pub-sub, pair: skipped, fewer than 2 cores allowed");
+                    continue;
+                }
+            };
+            for wait in transport_waits(o.with_spin) {
+                if core.is_some() && wait == WaitStrategy::Spin {
+                    progress(
+                        "iceoryx2 pub-sub, pair, spin: skipped, two spinners on one core take \
+                         turns only when the scheduler preempts one, a tick each way",
+                    );
+                    continue;
+                }
+                progress(&format!(
+                    "iceoryx2 pub-sub, {}{}, {}: {} round trips",
+                    layout.name(),
+                    core.map_or_else(String::new, |c| format!(" (core {c})")),
+                    wait.name(),
+                    o.round_trips
+                ));
+                entries.push(iceoryx2_round_trips(o, wait, core)?);
+            }
         }
         progress(&format!(
-            "UNIX stream socket, blocking read: {} round trips",
+            "UNIX stream socket, free, blocking read: {} round trips",
             o.round_trips
         ));
         entries.push(socket_round_trips(o)?);
     }
     if let Some(scenario) = &o.scenario {
-        let mut waits = vec![
-            None,
-            Some(WaitStrategy::SpinThenBlock(Duration::from_micros(20))),
-            Some(WaitStrategy::Block),
-        ];
-        if o.with_spin {
-            waits.push(Some(WaitStrategy::Spin));
+        let what = |row: &str| {
+            format!(
+                "lock-step {} ({} steps), {row}",
+                scenario.name, scenario.steps
+            )
+        };
+        progress(&what("in-process"));
+        entries.push(lockstep(o, scenario, None, false)?);
+        for (layout, wait) in lockstep_runs(o.with_spin) {
+            let row = format!("{}, {}", layout.name(), wait.name());
+            if layout == Layout::Pair && pair.is_none() {
+                progress(&what(&format!(
+                    "{row}: skipped, fewer than 2 cores allowed"
+                )));
+                continue;
+            }
+            progress(&what(&row));
+            entries.push(lockstep(o, scenario, Some((layout, wait)), false)?);
         }
-        for wait in waits {
-            progress(&format!(
-                "lock-step {} ({} steps), {}",
-                scenario.name,
-                scenario.steps,
-                wait.map_or_else(|| "in-process".into(), |w| w.name())
-            ));
-            entries.push(lockstep(o, scenario, wait, false)?);
-        }
-        // A monitor attached for the whole run: what it costs the loop.
-        progress(&format!(
-            "lock-step {} ({} steps), spin-then-block:20, with a CSV monitor attached",
-            scenario.name, scenario.steps
-        ));
-        entries.push(lockstep(
-            o,
-            scenario,
-            Some(WaitStrategy::SpinThenBlock(Duration::from_micros(20))),
-            true,
-        )?);
-        // All three processes on one core, blocking: the hand-off stays on the core.
-        progress(&format!(
-            "lock-step {} ({} steps), block, pinned to core 0",
-            scenario.name, scenario.steps
-        ));
-        match runtime::affinity::pin_to(0) {
+        // All three processes on one core, blocking: every hand-off stays on the core.
+        progress(&what("block, all three pinned to core 0"));
+        match affinity::pin_to(0) {
             Ok(pin) => {
-                let mut entry = lockstep(o, scenario, Some(WaitStrategy::Block), false)?;
+                let entry = lockstep(
+                    o,
+                    scenario,
+                    Some((Layout::Free, WaitStrategy::Block)),
+                    false,
+                );
                 drop(pin);
-                entry.wait = "block, pinned".into();
+                let mut entry = entry?;
+                entry.layout = "pinned".into();
                 entry.cores = 1;
                 entries.push(entry);
             }
             Err(e) => progress(&format!("skipped: {e}")),
         }
+        // The default run with a monitor attached for the whole run: what it costs the loop.
+        let layout = match Layout::default() {
+            Layout::Pair if pair.is_none() => Layout::Free,
+            l => l,
+        };
+        progress(&what(&format!(
+            "{}, {}, with a CSV monitor attached",
+            layout.name(),
+            DEFAULT_WAIT.name()
+        )));
+        entries.push(lockstep(o, scenario, Some((layout, DEFAULT_WAIT)), true)?);
     }
-    Ok(BenchReport {
+    let mut report = BenchReport {
         cores: cores(),
+        pair_core: pair,
         round_trips: o.round_trips,
         warmup: o.warmup,
+        ping_bytes: PING_BYTES,
+        pong_bytes: PONG_BYTES,
         scenario: o.scenario.as_ref().map(|s| s.file.display().to_string()),
         scenario_steps: o.scenario.as_ref().map(|s| s.steps),
         entries,
-    })
+        ratios: Ratios::default(),
+    };
+    report.ratios = report.ratios();
+    Ok(report)
 }
 
 /// Starts the echo child with `args` after its subcommand.
@@ -459,30 +672,58 @@ fn measure(
     Ok((h.summary(), start.elapsed().as_secs_f64()))
 }
 
-fn transport_entry(transport: &str, wait: String, latency: Latency, wall_s: f64) -> Entry {
+fn transport_entry(
+    transport: &str,
+    layout: &str,
+    wait: String,
+    cores: usize,
+    latency: Latency,
+    wall_s: f64,
+) -> Entry {
     Entry {
         transport: transport.into(),
+        layout: layout.into(),
         wait,
+        monitored: false,
         unit: "round trip".into(),
         processes: 2,
-        cores: cores(),
+        cores,
         per_second: if wall_s > 0.0 {
             latency.samples as f64 / wall_s
         } else {
             0.0
         },
         latency,
+        handoff: None,
         wall_s,
     }
 }
 
-/// The iceoryx2 ping-pong with `wait` on both sides.
-fn iceoryx2_round_trips(o: &BenchOptions, wait: WaitStrategy) -> Result<Entry, BenchError> {
+/// The iceoryx2 ping-pong with `wait` on both sides; with `pair`, this thread and the echo it
+/// starts pinned to that core for the row.
+fn iceoryx2_round_trips(
+    o: &BenchOptions,
+    wait: WaitStrategy,
+    pair: Option<usize>,
+) -> Result<Entry, BenchError> {
     const TRANSPORT: &str = "iceoryx2";
+    let layout = if pair.is_some() {
+        Layout::Pair
+    } else {
+        Layout::Free
+    };
     let ch = |source| BenchError::Channel {
         wait: wait.name(),
         source,
     };
+    // Pinned before the echo starts, which inherits it; undone when the row returns.
+    let _pin = pair
+        .map(affinity::pin_to)
+        .transpose()
+        .map_err(|source| BenchError::Pin {
+            row: format!("{TRANSPORT}, {}, {}", layout.name(), wait.name()),
+            source,
+        })?;
     let prefix = run_prefix();
     let node = channel::node("vdyn-bench").map_err(ch)?;
     let ping: Sender<Ping> = Sender::open(&node, &prefix, PING).map_err(ch)?;
@@ -531,7 +772,15 @@ fn iceoryx2_round_trips(o: &BenchOptions, wait: WaitStrategy) -> Result<Entry, B
     }
     liveness::cleanup_dead_nodes(&node);
     let (latency, wall_s) = measured?;
-    Ok(transport_entry(TRANSPORT, wait.name(), latency, wall_s))
+    let cores = if pair.is_some() { 1 } else { cores() };
+    Ok(transport_entry(
+        TRANSPORT,
+        layout.name(),
+        wait.name(),
+        cores,
+        latency,
+        wall_s,
+    ))
 }
 
 static TEMP_COUNTER: AtomicU64 = AtomicU64::new(0);
@@ -651,23 +900,24 @@ fn socket_round_trips(o: &BenchOptions) -> Result<Entry, BenchError> {
     let (latency, wall_s) = measured?;
     Ok(transport_entry(
         TRANSPORT,
+        Layout::Free.name(),
         "blocking read".into(),
+        cores(),
         latency,
         wall_s,
     ))
 }
 
-/// One lock-step run: three processes with `wait`, or in-process with `None`; with its monitor
-/// service published as every `supervisor run` does, and with `monitored` a CSV monitor
-/// process attached to it for the whole run.
+/// One lock-step run: three processes in `multi`'s layout with its wait strategy, or in-process
+/// with `None`; with its monitor service published as every `supervisor run` does, and with
+/// `monitored` a CSV monitor process attached to it for the whole run.
 fn lockstep(
     o: &BenchOptions,
     scenario: &Scenario,
-    wait: Option<WaitStrategy>,
+    multi: Option<(Layout, WaitStrategy)>,
     monitored: bool,
 ) -> Result<Entry, BenchError> {
     let dir = TempDir::new()?;
-    let name = wait.map_or_else(|| "none".to_string(), |w| w.name());
     let mut publisher = runtime::monitor::MonitorPublisher::open(scenario, &dir.0).ok();
     let observer: &mut dyn run::Observer = match &mut publisher {
         Some(p) => p,
@@ -683,7 +933,7 @@ fn lockstep(
         stop: o.stop.clone(),
         ..Controls::default()
     };
-    let report = match wait {
+    let report = match multi {
         None => simulation::in_process::InProcess::new(scenario)
             .map_err(RunError::from)
             .and_then(|mut s| {
@@ -696,12 +946,12 @@ fn lockstep(
                     Outputs::WithBinary,
                 )
             }),
-        Some(wait) => {
+        Some((layout, wait)) => {
             let options = MultiOptions {
                 wait,
                 timeout: o.timeout,
                 program: o.program.clone(),
-                layout: runtime::supervisor::Layout::Free,
+                layout,
             };
             run_multi(
                 scenario,
@@ -714,7 +964,10 @@ fn lockstep(
         }
     }
     .map_err(|source| BenchError::Run {
-        wait: wait.map_or_else(|| "in-process".to_string(), |w| w.name()),
+        row: multi.map_or_else(
+            || "in-process".to_string(),
+            |(l, w)| format!("{}, {}", l.name(), w.name()),
+        ),
         source: Box::new(source),
     })?;
     // The monitor leaves at the run's end sample; a monitor that never attached is killed.
@@ -723,20 +976,19 @@ fn lockstep(
     }
     let t = &report.timing;
     Ok(Entry {
-        transport: if wait.is_some() {
+        transport: if multi.is_some() {
             "lock-step".into()
         } else {
             "in-process".into()
         },
-        wait: if monitored {
-            format!("{name}, monitored")
-        } else {
-            name
-        },
+        layout: multi.map_or(Layout::Free, |(l, _)| l).name().into(),
+        wait: multi.map_or_else(|| "none".to_string(), |(_, w)| w.name()),
+        monitored,
         unit: "step".into(),
-        processes: if wait.is_some() { 3 } else { 1 } + u32::from(monitored),
+        processes: if multi.is_some() { 3 } else { 1 } + u32::from(monitored),
         cores: cores(),
         latency: t.step_latency,
+        handoff: t.controller_handoff,
         per_second: t.steps_per_second,
         wall_s: t.wall_time_s,
     })
@@ -753,28 +1005,111 @@ fn us(v: f64) -> String {
     }
 }
 
-/// The report as a Markdown table, latencies in µs.
+/// p50 | p90 | p99 | p99.9 | p99.99 | max, in µs.
+fn percentiles(l: &Latency) -> String {
+    [
+        l.p50_us, l.p90_us, l.p99_us, l.p999_us, l.p9999_us, l.max_us,
+    ]
+    .map(us)
+    .join(" | ")
+}
+
+/// A row's wait strategy, with the monitor if one was attached.
+fn wait_label(e: &Entry) -> String {
+    if e.monitored {
+        format!("{}, monitored", e.wait)
+    } else {
+        e.wait.clone()
+    }
+}
+
+/// The report as Markdown, latencies in µs: a table of every row's round trip or step, a table
+/// of the three-process rows' controller hand-offs, each against the ping-pong of the same
+/// layout and wait strategy, and the [`Ratios`] against their targets.
 pub fn markdown(r: &BenchReport) -> String {
     let mut s = String::new();
     s.push_str(
-        "| transport | wait | processes / cores | p50 | p90 | p99 | p99.9 | p99.99 | max | per s |\n",
+        "| transport | layout | wait | processes / cores | p50 | p90 | p99 | p99.9 | p99.99 | max \
+         | per s |\n",
     );
-    s.push_str("|---|---|---|---:|---:|---:|---:|---:|---:|---:|\n");
+    s.push_str("|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|\n");
     for e in &r.entries {
-        let l = &e.latency;
         s.push_str(&format!(
-            "| {} | {} | {} / {} | {} | {} | {} | {} | {} | {} | {:.0} |\n",
+            "| {} | {} | {} | {} / {} | {} | {:.0} |\n",
             e.transport,
-            e.wait,
+            e.layout,
+            wait_label(e),
             e.processes,
             e.cores,
-            us(l.p50_us),
-            us(l.p90_us),
-            us(l.p99_us),
-            us(l.p999_us),
-            us(l.p9999_us),
-            us(l.max_us),
+            percentiles(&e.latency),
             e.per_second,
+        ));
+    }
+    let handoffs: Vec<(&Entry, Latency)> = r
+        .entries
+        .iter()
+        .filter_map(|e| e.handoff.map(|h| (e, h)))
+        .collect();
+    if !handoffs.is_empty() {
+        s.push_str(
+            "\nController hand-off of the lock-step rows (measurement out, command back, timed \
+             by the plant process), µs; against the p50 of the iceoryx2 ping-pong of the same \
+             layout and wait:\n\n",
+        );
+        s.push_str(
+            "| layout | wait | hand-offs | p50 | p90 | p99 | p99.9 | p99.99 | max | p50 / \
+             ping-pong p50 |\n",
+        );
+        s.push_str("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+        for (e, h) in handoffs {
+            let ratio = r
+                .ping_pong(&e.layout, &e.wait)
+                .filter(|p| p.latency.p50_us > 0.0)
+                .map_or_else(
+                    || "-".to_string(),
+                    |p| format!("{:.2}x", h.p50_us / p.latency.p50_us),
+                );
+            s.push_str(&format!(
+                "| {} | {} | {} | {} | {ratio} |\n",
+                e.layout,
+                wait_label(e),
+                h.samples,
+                percentiles(&h),
+            ));
+        }
+    }
+    if r.scenario.is_some() {
+        let q = &r.ratios;
+        let verdict = |met: bool| if met { "met" } else { "missed" };
+        let steps = q.steps_per_second.map_or_else(
+            || "steps/s against in-process not measured".to_string(),
+            |v| {
+                format!(
+                    "{:.0} % of the in-process steps/s (target at least {:.0} %: {})",
+                    100.0 * v,
+                    100.0 * q.steps_per_second_target,
+                    verdict(v >= q.steps_per_second_target)
+                )
+            },
+        );
+        let handoff = q.handoff_p50.map_or_else(
+            || {
+                "hand-off p50 against the ping-pong not measured (needs the transport rows)"
+                    .to_string()
+            },
+            |v| {
+                format!(
+                    "hand-off p50 {v:.2}x the raw {} {} ping-pong p50 (target at most {:.1}x: {})",
+                    q.layout,
+                    q.wait,
+                    q.handoff_p50_target,
+                    verdict(v <= q.handoff_p50_target)
+                )
+            },
+        );
+        s.push_str(&format!(
+            "\nDefault three-process run ({}, {}): {steps}; {handoff}.\n",
+            q.layout, q.wait
         ));
     }
     s
@@ -876,11 +1211,126 @@ fn echo_socket(path: &Path) -> Result<(), EchoError> {
             Err(x) if x.kind() == ErrorKind::ConnectionReset => return Ok(()),
             Err(x) => return Err(fail("receive")(x)),
         }
-        pong.copy_from_slice(&ping[..PONG_BYTES]);
+        // The sequence number and as much of the ping as fits, as the iceoryx2 echo answers.
+        pong[..ECHOED].copy_from_slice(&ping[..ECHOED]);
+        pong[ECHOED..].fill(ping[0]);
         match stream.write_all(&pong) {
             Ok(()) => {}
             Err(x) if x.kind() == ErrorKind::BrokenPipe => return Ok(()),
             Err(x) => return Err(fail("send")(x)),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn latency(p50_us: f64) -> Latency {
+        Latency {
+            samples: 10,
+            mean_us: p50_us,
+            p50_us,
+            p90_us: p50_us,
+            p99_us: p50_us,
+            p999_us: p50_us,
+            p9999_us: p50_us,
+            max_us: p50_us,
+        }
+    }
+
+    fn entry(transport: &str, layout: &str, wait: &str, p50_us: f64, per_second: f64) -> Entry {
+        Entry {
+            transport: transport.into(),
+            layout: layout.into(),
+            wait: wait.into(),
+            monitored: false,
+            unit: "step".into(),
+            processes: 3,
+            cores: 2,
+            // `p50_us` is a lock-step row's hand-off, another row's round trip.
+            latency: latency(if transport == "lock-step" {
+                1.0
+            } else {
+                p50_us
+            }),
+            handoff: (transport == "lock-step").then(|| latency(p50_us)),
+            per_second,
+            wall_s: 1.0,
+        }
+    }
+
+    fn report(entries: Vec<Entry>) -> BenchReport {
+        let mut r = BenchReport {
+            cores: 2,
+            pair_core: Some(1),
+            round_trips: 10,
+            warmup: 0,
+            ping_bytes: PING_BYTES,
+            pong_bytes: PONG_BYTES,
+            scenario: Some("s.toml".into()),
+            scenario_steps: Some(10),
+            entries,
+            ratios: Ratios::default(),
+        };
+        r.ratios = r.ratios();
+        r
+    }
+
+    #[test]
+    fn the_ping_and_the_pong_are_the_lock_steps_samples() {
+        assert_eq!(size_of::<Ping>(), size_of::<MeasurementSample>());
+        assert_eq!(size_of::<Pong>(), size_of::<CommandSample>());
+        let p = Pong::answer(&Ping::new(0x1234, kind::ROUND_TRIP));
+        assert_eq!((p.seq, p.kind), (0x1234, kind::ROUND_TRIP));
+        assert!(p.payload.iter().all(|&b| b == 0x34));
+    }
+
+    #[test]
+    fn the_default_comes_first_and_each_row_once() {
+        let runs = lockstep_runs(false);
+        assert_eq!(runs[0], (Layout::default(), DEFAULT_WAIT));
+        assert_eq!(runs.len(), 6);
+        assert!(lockstep_runs(true).contains(&(Layout::Free, WaitStrategy::Spin)));
+        let waits = transport_waits(false);
+        assert_eq!(waits.len(), 3);
+        assert!(waits.contains(&DEFAULT_WAIT) && !waits.contains(&WaitStrategy::Spin));
+        assert_eq!(transport_waits(true)[0], WaitStrategy::Spin);
+    }
+
+    #[test]
+    fn the_ratios_compare_the_default_with_in_process_and_the_ping_pong() {
+        let ytb = DEFAULT_WAIT.name();
+        let r = report(vec![
+            entry("iceoryx2", "pair", &ytb, 2.0, 1.0),
+            entry("iceoryx2", "free", &ytb, 1.0, 1.0),
+            entry("in-process", "free", "none", 0.0, 1000.0),
+            entry("lock-step", "free", &ytb, 9.0, 500.0),
+            entry("lock-step", "pair", &ytb, 3.0, 800.0),
+        ]);
+        assert_eq!(r.ratios.steps_per_second, Some(0.8));
+        assert_eq!(r.ratios.handoff_p50, Some(1.5));
+        let md = markdown(&r);
+        assert!(
+            md.contains("| lock-step | pair | yield-then-block:200 | 3 / 2 |"),
+            "{md}"
+        );
+        // Each hand-off against the ping-pong of its own layout and wait.
+        assert!(
+            md.contains("| pair | yield-then-block:200 | 10 | 3.00 |"),
+            "{md}"
+        );
+        assert!(md.contains("| 1.50x |") && md.contains("| 9.00x |"), "{md}");
+        assert!(md.contains("80 % of the in-process steps/s"), "{md}");
+        assert!(
+            md.contains("1.50x the raw pair yield-then-block:200"),
+            "{md}"
+        );
+        let r = report(vec![entry("in-process", "free", "none", 0.0, 1000.0)]);
+        assert_eq!(
+            (r.ratios.steps_per_second, r.ratios.handoff_p50),
+            (None, None)
+        );
+        assert!(markdown(&r).contains("not measured"));
     }
 }
