@@ -137,3 +137,14 @@ impl Drop for Pin {
         }
     }
 }
+
+/// Pins this thread off the core the pair layout gives the plant and the controller (the last
+/// one this thread may use), onto the others: what a monitor does, so that it never takes the
+/// pair's core from them. `None` (no pin) on one core, or if the system refuses.
+pub fn pin_off_the_pair_core() -> Option<Pin> {
+    let cores = allowed_cores();
+    match cores.split_last() {
+        Some((_, rest)) if !rest.is_empty() => pin_to_cores(rest).ok(),
+        _ => None,
+    }
+}

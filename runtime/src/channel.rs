@@ -206,6 +206,13 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Sender<T> {
 
     /// Sends `value` by loan (written once into shared memory) and wakes the receivers.
     pub fn send(&self, value: T) -> Result<(), ChannelError> {
+        self.send_quietly(value)?;
+        self.wake()
+    }
+
+    /// Sends `value` without waking the receivers: for a stream whose receiver takes batches,
+    /// woken by a later [`Self::wake`] (an event is a system call; a sample is a copy).
+    pub fn send_quietly(&self, value: T) -> Result<(), ChannelError> {
         let sample = self
             .publisher
             .loan_uninit()
@@ -214,6 +221,11 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Sender<T> {
             .write_payload(value)
             .send()
             .map_err(service_error(&self.name, "send"))?;
+        Ok(())
+    }
+
+    /// Wakes the receivers blocked on this channel.
+    pub fn wake(&self) -> Result<(), ChannelError> {
         self.notifier
             .notify()
             .map_err(service_error(&self.name, "notify"))?;

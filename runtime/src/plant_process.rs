@@ -21,6 +21,10 @@ use simulation::plant_side::{PlantSide, PlantStepError};
 use simulation::schedule::Schedule;
 use std::time::Instant;
 
+/// Records sent between two wake-ups of the supervisor: a batch of about 0.1 ms of stepping, so
+/// the supervisor on its own core never waits long for what has been sent.
+const RECORDS_PER_WAKE: u64 = 16;
+
 /// What the supervisor's grants say now.
 enum Granted {
     /// Steps below this one may run.
@@ -178,7 +182,15 @@ pub fn plant_main(o: &ChildOptions) -> Result<(), ChildError> {
         match stepped {
             Ok(()) => {
                 record.kind = Kind::Step.to_wire();
-                records.send(record)?;
+                // The supervisor drains records in batches: wake it every few records, and
+                // before the plant itself waits (the window's end, the last step), never per
+                // record on the plant's path.
+                let last_of_window = request.step + 1 >= grants.through.min(scenario.steps);
+                if last_of_window || request.step % RECORDS_PER_WAKE == 0 {
+                    records.send(record)?;
+                } else {
+                    records.send_quietly(record)?;
+                }
             }
             Err(PlantStepError::Plant(err)) => {
                 // The supervisor records the failure and ends the run: wait for its stop.

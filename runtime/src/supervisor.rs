@@ -60,7 +60,8 @@ pub enum Layout {
     Free,
     /// The plant and the controller share one core, the last this process may use: they never
     /// compute at the same time, so they take turns on it, handing it over at the cost of a
-    /// context switch; the supervisor records on the other cores. On one core, as `Free`.
+    /// context switch; the supervisor records on the other cores (and a monitor keeps off the
+    /// pair's core too, [`crate::affinity::pin_off_the_pair_core`]). On one core, as `Free`.
     #[default]
     Pair,
 }

@@ -58,6 +58,9 @@ pub fn monitor(args: MonitorArgs, stdout: &mut dyn Write) -> Result<(), CliError
         return Ok(());
     }
     let controls = controls::shared();
+    // Off the core where a run's plant and controller take turns (the pair layout's): a monitor
+    // that took it would stall their hand-offs.
+    let _pin = runtime::affinity::pin_off_the_pair_core();
     let mut m = monitor::Monitor::attach(args.out.as_deref(), wait)?;
     /// Where the monitor writes: trace rows, or status lines.
     enum Sink<'a> {
