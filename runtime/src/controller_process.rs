@@ -6,6 +6,7 @@ use crate::handshake::{RunReceiver, announce};
 use crate::knobs::ControllerJitter;
 use crate::services;
 use crate::wire::{CommandSample, Kind, MeasurementSample, Role};
+use std::time::Instant;
 
 /// Runs the controller process until the plant says stop, or the plant is gone.
 pub fn controller_main(o: &ChildOptions) -> Result<(), ChildError> {
@@ -50,14 +51,18 @@ pub fn controller_main(o: &ChildOptions) -> Result<(), ChildError> {
                 )));
             }
         }
+        let began = Instant::now();
         let input = control.control(&m.measurement, &m.driver);
+        let telemetry = control.telemetry();
+        let compute_ns = began.elapsed().as_nanos() as u64;
         jitter.before_answer();
         commands.send(CommandSample {
             step: m.step,
             kind: Kind::Step.to_wire(),
             reserved: 0,
             input,
-            telemetry: control.telemetry(),
+            telemetry,
+            compute_ns,
         })?;
     }
 }

@@ -166,7 +166,7 @@ pub fn plant_main(o: &ChildOptions) -> Result<(), ChildError> {
             })?;
             let watch = [controller, supervisor];
             let c = commands.receive(&node, &wait, Role::Controller, &watch, o.timeout)?;
-            handoff_ns = began.elapsed().as_nanos() as u64;
+            handoff_ns = (began.elapsed().as_nanos() as u64).saturating_sub(c.compute_ns);
             if c.step != request.step {
                 return Err(ChildError::Protocol(format!(
                     "command for step {} at step {}",
@@ -186,7 +186,7 @@ pub fn plant_main(o: &ChildOptions) -> Result<(), ChildError> {
                 // before the plant itself waits (the window's end, the last step), never per
                 // record on the plant's path.
                 let last_of_window = request.step + 1 >= grants.through.min(scenario.steps);
-                if last_of_window || request.step % RECORDS_PER_WAKE == 0 {
+                if last_of_window || request.step.is_multiple_of(RECORDS_PER_WAKE) {
                     records.send(record)?;
                 } else {
                     records.send_quietly(record)?;

@@ -182,7 +182,7 @@ pub struct MeasurementSample {
 /// Controller → plant: the command for step k.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, ZeroCopySend)]
-#[type_name("vdyn::wire::Command@1")]
+#[type_name("vdyn::wire::Command@2")]
 pub struct CommandSample {
     /// Step index k.
     pub step: u64,
@@ -195,6 +195,9 @@ pub struct CommandSample {
     pub input: PlantInput,
     /// What the controller computed for this command, recorded with the truth.
     pub telemetry: Telemetry,
+    /// Wall time the controller spent computing the command \[ns\]: the plant subtracts it
+    /// from the round trip, so that the hand-off it records is the transport's and the waits'.
+    pub compute_ns: u64,
 }
 
 /// Longest error message a record carries \[bytes\].
@@ -229,7 +232,8 @@ pub struct RecordSample {
     /// The telemetry of the command that acted.
     pub telemetry: Telemetry,
     /// Wall time of the hand-off to the controller at this step, measurement out to command
-    /// back, as the plant measured it \[ns\]; 0 when the controller did not compute.
+    /// back as the plant measured it, less the controller's own computing time \[ns\]; 0 when the
+    /// controller did not compute.
     pub handoff_ns: u64,
     /// The error, UTF-8, when `kind` is [`Kind::Failed`] or [`Kind::Aborted`].
     pub message: [u8; MESSAGE_LEN],

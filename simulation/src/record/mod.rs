@@ -63,7 +63,8 @@ pub struct Timing {
     /// for the plant's record of the step (near zero while the plant runs ahead of the recording).
     pub step_latency: latency::Latency,
     /// Across processes: the hand-off to the controller at each control step, measurement out to
-    /// command back, as the plant process timed it (`None` in one process, where it is a call).
+    /// command back as the plant process timed it, less the controller's own computing time
+    /// (`None` in one process, where it is a call).
     pub controller_handoff: Option<latency::Latency>,
 }
 
