@@ -192,7 +192,7 @@ pub fn plant_main(o: &ChildOptions) -> Result<(), ChildError> {
                     records.send_quietly(record)?;
                 }
             }
-            Err(PlantStepError::Plant(err)) => {
+            Err(err @ (PlantStepError::Plant(_) | PlantStepError::Command(_))) => {
                 // The supervisor records the failure and ends the run: wait for its stop.
                 record.kind = Kind::Failed.to_wire();
                 record.set_message(&err.to_string());

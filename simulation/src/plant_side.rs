@@ -22,6 +22,37 @@ pub enum PlantStepError<E> {
     Controller(E),
     /// The model's step failed (a state turned non-finite or left its range).
     Plant(StepError),
+    /// The controller's command holds a value that is not finite (the message names it); the
+    /// model is not stepped with it.
+    Command(String),
+}
+
+impl<E: std::fmt::Display> std::fmt::Display for PlantStepError<E> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Controller(e) => e.fmt(f),
+            Self::Plant(e) => e.fmt(f),
+            Self::Command(m) => f.write_str(m),
+        }
+    }
+}
+
+/// The first value of a command that is not finite, named as the trace names the actuators.
+fn non_finite_command(u: &PlantInput) -> Option<(String, f64)> {
+    let groups = [
+        ("steer", &u.steer),
+        ("torque", &u.wheel_torque),
+        ("brake", &u.brake_torque),
+        ("suspension_force", &u.suspension_force),
+        ("road_height", &u.road_height),
+    ];
+    if !u.central_torque.is_finite() {
+        return Some(("central_torque".into(), u.central_torque));
+    }
+    groups.iter().find_map(|(name, values)| {
+        let i = values.iter().position(|x| !x.is_finite())?;
+        Some((format!("{name}_{}", i + 1), values[i]))
+    })
 }
 
 /// The plant, its delay lines and the command it holds between control steps.
@@ -78,6 +109,13 @@ impl PlantSide {
         if let Some((measurement, driver)) = sensed {
             let (command, telemetry) =
                 control(&measurement, &driver).map_err(PlantStepError::Controller)?;
+            if let Some((name, value)) = non_finite_command(&command) {
+                return Err(PlantStepError::Command(format!(
+                    "step {} (t = {:.6} s): the controller's command `{name}` = {value} is not a \
+                     finite number, so the plant does not step with it",
+                    request.step, request.time
+                )));
+            }
             self.command = command;
             self.telemetry = telemetry;
         }

@@ -38,8 +38,11 @@ use crate::in_process::InProcess;
 use crate::record::binary::{self, BINARY_FILE, BinaryWriter, Header, Record};
 use crate::record::latency::LatencyHistogram;
 use crate::record::summary::{Extremes, LoopFacts, RunFacts, Summary};
-use crate::record::trace::{LoopRow, TraceWriter};
-use crate::record::{RecordError, SUMMARY_FILE, TIMING_FILE, TRACE_FILE, Timing, write_json};
+use crate::record::trace::{LoopRow, TraceWriter, first_non_finite_truth};
+use crate::record::{
+    LockError, OutputLock, RecordError, SUMMARY_FILE, TIMING_FILE, TRACE_FILE, Timing,
+    remove_earlier_outputs, write_json,
+};
 use crate::scenario::Scenario;
 use crate::schedule::Schedule;
 use crate::step::{StepFailed, Stepper};
@@ -75,6 +78,9 @@ pub enum RunError {
     /// An output file could not be written.
     #[error(transparent)]
     Record(#[from] RecordError),
+    /// The output directory is in use by another running simulation, or cannot be locked.
+    #[error(transparent)]
+    Locked(#[from] LockError),
     /// A step failed (the plant's, a process's, or a stop); what came before it is in the trace.
     #[error(
         "{file}: the simulation stopped: {message}; the {rows} rows before it are in {trace}, and \
@@ -204,6 +210,9 @@ pub fn run_stepper(
         dir: out_dir.display().to_string(),
         source,
     })?;
+    // This run's directory until it ends; what an earlier run left there goes first.
+    let _lock = OutputLock::take(out_dir)?;
+    remove_earlier_outputs(out_dir)?;
     let trace_path = out_dir.join(TRACE_FILE);
     let summary_path = out_dir.join(SUMMARY_FILE);
     let mut trace = TraceWriter::create(&trace_path)?;
@@ -259,6 +268,13 @@ pub fn run_stepper(
         }
     };
     let mut done = 0;
+    let step_error = |message: String| RunError::Step {
+        file: file.clone(),
+        message,
+        rows: 0,
+        trace: trace_path.display().to_string(),
+        summary: summary_path.display().to_string(),
+    };
     if failure.is_none() {
         for k in 0..scenario.steps {
             let t = k as f64 * scenario.step;
@@ -296,28 +312,35 @@ pub fn run_stepper(
                 latency.record(began.elapsed());
                 outcome
             };
-            let telemetry = match outcome {
-                Ok((after, telemetry)) => {
-                    truth = after;
-                    telemetry
-                }
+            let (after, telemetry) = match outcome {
+                Ok(stepped) => stepped,
                 Err(failed) => {
                     // The plant's message names its step; a runtime failure gets it here.
                     let message = match failed {
                         StepFailed::Plant(message) => message,
                         StepFailed::Runtime(error) => format!("step {k} (t = {t:.6} s): {error}"),
                     };
-                    let error = RunError::Step {
-                        file: file.clone(),
-                        message: message.clone(),
-                        rows: 0,
-                        trace: trace_path.display().to_string(),
-                        summary: summary_path.display().to_string(),
-                    };
-                    failure = Some((error, message));
+                    failure = Some((step_error(message.clone()), message));
                     break;
                 }
             };
+            // The step's row, before anything of it is kept: a value that is not finite (a
+            // command, a virtual control, a reference, a tire force) stops the run here, with
+            // every row before it kept and this one not written.
+            let mut next = tracker.clone();
+            next.step(&after, driver.front_steer, scenario.step);
+            let next_row = LoopRow::new(&driver, &next, &telemetry, next_event, controller_steps);
+            let bad = first_non_finite_truth(&after)
+                .or_else(|| next_row.first_non_finite().map(|(c, v)| (c.to_string(), v)));
+            if let Some((column, value)) = bad {
+                let message = format!(
+                    "step {k} (t = {t:.6} s): `{column}` = {value} is not a finite number, so the \
+                     run stops before recording the step"
+                );
+                failure = Some((step_error(message.clone()), message));
+                break;
+            }
+            truth = after;
             done = k + 1;
             if let Err(e) = binary.write(&Record::Step {
                 request,
@@ -329,8 +352,8 @@ pub fn run_stepper(
                 break;
             }
             extremes.observe(&truth);
-            tracker.step(&truth, driver.front_steer, scenario.step);
-            row = LoopRow::new(&driver, &tracker, &telemetry, next_event, controller_steps);
+            tracker = next;
+            row = next_row;
             if done.is_multiple_of(scenario.record_every) || done == scenario.steps {
                 if let Err(e) = trace.write_loop(&truth, &row) {
                     let message = e.to_string();
@@ -396,7 +419,23 @@ pub fn run_stepper(
         events_applied: next_event,
         delay: spec.delay,
     };
-    let summary = Summary::new(&facts, &extremes, &truth, done, rows, message, &closed);
+    let mut summary = Summary::new(&facts, &extremes, &truth, done, rows, message, &closed);
+    // A run that says it completed holds only finite numbers, its summary's included.
+    if summary.completed
+        && let Some(metric) = summary.first_non_finite()
+    {
+        let message = format!(
+            "the summary's `{metric}` is not a finite number: the run's outputs are not to be \
+             trusted"
+        );
+        summary.completed = false;
+        summary.error = Some(message.clone());
+        let mut error = step_error(message.clone());
+        if let RunError::Step { rows: r, .. } = &mut error {
+            *r = rows;
+        }
+        failure = Some((error, message));
+    }
     let simulated = truth.time;
     let timing = Timing {
         wall_time_s: wall,

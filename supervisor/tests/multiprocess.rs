@@ -458,3 +458,57 @@ fn the_children_of_a_killed_supervisor_leave() {
     }
     println!("children gone {:?} after the supervisor", start.elapsed());
 }
+
+#[test]
+fn sigterm_and_sighup_stop_a_run_as_ctrl_c_does_and_keep_whole_outputs() {
+    let dir = tempfile::tempdir().unwrap();
+    for sig in ["-TERM", "-HUP"] {
+        let (child, out, _, _) = start_long(dir.path(), &format!("signal{sig}"), &[]);
+        signal(child.id(), sig);
+        let (o, _) = wait_exit(child, Duration::from_secs(20));
+        let err = stderr(&o);
+        assert!(!o.status.success());
+        assert!(err.contains("interrupted"), "{sig}: {err}");
+        let s = summary(&out);
+        assert_eq!(s["completed"], false, "{sig}");
+        // The trace ends with a whole row, the one the summary says completed.
+        let trace = std::fs::read_to_string(out.join("trace.csv")).unwrap();
+        assert!(trace.ends_with('\n'), "{sig}: the trace is cut mid-line");
+        let last: u64 = trace
+            .lines()
+            .last()
+            .unwrap()
+            .split(',')
+            .nth(1)
+            .unwrap()
+            .parse()
+            .unwrap();
+        assert_eq!(Some(last), s["steps_completed"].as_u64(), "{sig}");
+        assert!(!out.join(".vdyn.lock").exists(), "{sig}: the lock is left");
+    }
+}
+
+#[test]
+fn an_output_directory_in_use_is_refused_and_an_earlier_summary_never_stays() {
+    let dir = tempfile::tempdir().unwrap();
+    let (child, out, _, _) = start_long(dir.path(), "shared", &[]);
+    // A second run into the same directory while the first goes: refused, naming the holder.
+    let s = scenario(dir.path(), "14dof_13ms", 0.5);
+    let o = run(&s, &out, &["--in-process"]);
+    let err = stderr(&o);
+    assert!(!o.status.success());
+    assert!(
+        err.contains("another running simulation writes to this output directory")
+            && err.contains(&format!("pid {}", child.id())),
+        "{err}"
+    );
+    signal(child.id(), "-INT");
+    let (o, _) = wait_exit(child, Duration::from_secs(20));
+    assert!(!o.status.success());
+    // A new run there that fails before its end leaves its own summary, not the earlier one.
+    assert_eq!(summary(&out)["completed"], false);
+    let o = run(&s, &out, &["--in-process"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(summary(&out)["completed"], true);
+    assert!(!out.join("summary.json.tmp").exists());
+}

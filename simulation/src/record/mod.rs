@@ -68,20 +68,134 @@ pub struct Timing {
     pub controller_handoff: Option<latency::Latency>,
 }
 
-/// Writes `value` as pretty JSON, with a final newline.
+/// Writes `value` as pretty JSON, with a final newline, atomically: into a temporary file
+/// beside `path`, flushed to the disk, then renamed over it. A crash, a full disk or a kill
+/// leaves the old file or the new one, never half of one.
 pub fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<(), RecordError> {
     let name = || path.display().to_string();
-    let file = File::create(path).map_err(|source| RecordError::Create {
-        path: name(),
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".tmp");
+    let tmp = std::path::PathBuf::from(tmp);
+    let file = File::create(&tmp).map_err(|source| RecordError::Create {
+        path: tmp.display().to_string(),
         source,
     })?;
     let mut w = BufWriter::new(file);
-    serde_json::to_writer_pretty(&mut w, value)
+    let written = serde_json::to_writer_pretty(&mut w, value)
         .map_err(std::io::Error::from)
         .and_then(|()| w.write_all(b"\n"))
         .and_then(|()| w.flush())
-        .map_err(|source| RecordError::Write {
+        .and_then(|()| w.get_ref().sync_all())
+        .and_then(|()| std::fs::rename(&tmp, path));
+    written.map_err(|source| {
+        let _ = std::fs::remove_file(&tmp);
+        RecordError::Write {
             path: name(),
             source,
-        })
+        }
+    })
+}
+
+/// The lock file of an output directory, held by the run that writes there.
+pub const LOCK_FILE: &str = ".vdyn.lock";
+
+/// An output directory taken by this run: no other run (in this process or another) writes
+/// there while it is held. Released, and its file removed, when dropped.
+#[derive(Debug)]
+pub struct OutputLock {
+    file: File,
+    path: std::path::PathBuf,
+}
+
+/// Why an output directory could not be taken.
+#[derive(Debug, thiserror::Error)]
+pub enum LockError {
+    /// Another running simulation writes there.
+    #[error(
+        "{dir}: another running simulation writes to this output directory ({holder}); choose \
+         another --out or wait for it to end"
+    )]
+    InUse {
+        /// The directory.
+        dir: String,
+        /// What the lock file says of the holder ("pid 1234"), or that it could not be read.
+        holder: String,
+    },
+    /// The lock file could not be created or locked.
+    #[error("{path}: cannot lock the output directory: {source}")]
+    Io {
+        /// The lock file.
+        path: String,
+        /// The operating system's reason.
+        source: std::io::Error,
+    },
+}
+
+impl OutputLock {
+    /// Takes `dir` (which must exist) for this run, or says who holds it.
+    pub fn take(dir: &Path) -> Result<Self, LockError> {
+        let path = dir.join(LOCK_FILE);
+        let io = |source| LockError::Io {
+            path: path.display().to_string(),
+            source,
+        };
+        let mut file = std::fs::OpenOptions::new()
+            .create(true)
+            .truncate(false)
+            .read(true)
+            .write(true)
+            .open(&path)
+            .map_err(io)?;
+        match file.try_lock() {
+            Ok(()) => {}
+            Err(std::fs::TryLockError::WouldBlock) => {
+                let holder = std::fs::read_to_string(&path)
+                    .ok()
+                    .filter(|t| !t.trim().is_empty())
+                    .map_or_else(|| "its pid unknown".to_string(), |t| t.trim().to_string());
+                return Err(LockError::InUse {
+                    dir: dir.display().to_string(),
+                    holder,
+                });
+            }
+            Err(std::fs::TryLockError::Error(e)) => return Err(io(e)),
+        }
+        file.set_len(0).map_err(io)?;
+        write!(file, "pid {}", std::process::id()).map_err(io)?;
+        Ok(Self { file, path })
+    }
+}
+
+impl Drop for OutputLock {
+    fn drop(&mut self) {
+        // Removed while still held, so a run that opens it after sees a fresh file.
+        let _ = std::fs::remove_file(&self.path);
+        let _ = self.file.unlock();
+    }
+}
+
+/// Removes the files an earlier run left in `dir` that this run would write (`summary.json`,
+/// `timing.json`, `trace.bin`, and their temporaries), so that none of them can be mistaken for
+/// this run's if it stops early.
+pub fn remove_earlier_outputs(dir: &Path) -> Result<(), RecordError> {
+    for name in [
+        SUMMARY_FILE,
+        TIMING_FILE,
+        binary::BINARY_FILE,
+        "summary.json.tmp",
+        "timing.json.tmp",
+    ] {
+        let path = dir.join(name);
+        match std::fs::remove_file(&path) {
+            Ok(()) => {}
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(source) => {
+                return Err(RecordError::Write {
+                    path: path.display().to_string(),
+                    source,
+                });
+            }
+        }
+    }
+    Ok(())
 }

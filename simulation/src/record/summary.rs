@@ -293,6 +293,19 @@ pub struct RunFacts {
 }
 
 impl Summary {
+    /// The first numeric field that is not finite (JSON writes NaN and infinities as `null`,
+    /// which is how they are found; the fields that may be `null` on purpose are skipped).
+    pub fn first_non_finite(&self) -> Option<String> {
+        let Ok(serde_json::Value::Object(fields)) = serde_json::to_value(self) else {
+            return None;
+        };
+        const MAY_BE_NULL: [&str; 3] = ["error", "controller_file", "obstacle_cleared"];
+        fields
+            .into_iter()
+            .find(|(k, v)| v.is_null() && !MAY_BE_NULL.contains(&k.as_str()))
+            .map(|(k, _)| k)
+    }
+
     /// The summary of a run that reached `last` after `steps_completed` steps.
     pub fn new(
         facts: &RunFacts,

@@ -166,6 +166,15 @@ impl LoopRow {
         v
     }
 
+    /// The first value that is not finite, with its column's name: a run stops before it would
+    /// record one.
+    pub fn first_non_finite(&self) -> Option<(&'static str, f64)> {
+        let v = self.values();
+        v.iter()
+            .position(|x| !x.is_finite())
+            .map(|i| (LOOP_COLUMNS[i], v[i]))
+    }
+
     /// The row whose [`Self::values`] are `v` (a monitor's sample).
     pub fn from_values(v: &[f64; LOOP_COLUMNS.len()]) -> Self {
         Self {
@@ -201,6 +210,51 @@ pub fn trace_columns() -> Vec<String> {
     }
     c.extend(LOOP_COLUMNS.iter().map(|s| s.to_string()));
     c
+}
+
+/// The first value of `t`'s trace columns that is not finite, with the column's name (the state
+/// itself the plant checks as it steps; this covers what is derived from it too).
+pub fn first_non_finite_truth(t: &TruthState) -> Option<(String, f64)> {
+    let tires = &t.tires;
+    let scalars = [
+        t.time,
+        t.side_slip(),
+        tires.ax,
+        tires.ay,
+        tires.yaw_acceleration,
+        tires.roll_acceleration,
+        tires.pitch_acceleration,
+    ];
+    let groups = [
+        &t.steer,
+        &t.wheel_torque,
+        &t.brake_torque,
+        &t.suspension_force,
+        &tires.fx,
+        &tires.fy,
+        &tires.fz,
+        &tires.slip_ratio,
+        &tires.slip_angle,
+    ];
+    let all_finite = t.state.iter().all(|x| x.is_finite())
+        && scalars.iter().all(|x| x.is_finite())
+        && groups.iter().all(|g| g.iter().all(|x| x.is_finite()));
+    if all_finite {
+        return None;
+    }
+    // Rare: name it by the trace's own column order (t, step, the state, the derived scalars,
+    // the wheel groups).
+    let mut values = vec![t.time, t.step as f64];
+    values.extend_from_slice(&t.state);
+    values.extend_from_slice(&scalars[1..]);
+    for g in groups {
+        values.extend_from_slice(g);
+    }
+    let columns = trace_columns();
+    values
+        .iter()
+        .position(|x| !x.is_finite())
+        .map(|i| (columns[i].clone(), values[i]))
 }
 
 /// Writes `trace.csv`, one row per recorded step (or the same rows to any writer: a monitor's
