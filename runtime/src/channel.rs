@@ -337,7 +337,12 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> Receiver<T> {
             if now >= next_check {
                 next_check = now + LIVENESS_PERIOD;
                 liveness::check(node, watch)?;
+                // A process that was itself stopped (Ctrl-Z) finds its peers' samples waiting
+                // when it resumes: look once more before calling them hung.
                 if now - start > timeout {
+                    if let Some(v) = self.try_receive()? {
+                        return Ok(v);
+                    }
                     return Err(RecvError::Timeout {
                         peer: from,
                         timeout_s: timeout.as_secs_f64(),

@@ -10,6 +10,7 @@ use std::time::Instant;
 
 /// Runs the controller process until the plant says stop, or the plant is gone.
 pub fn controller_main(o: &ChildOptions) -> Result<(), ChildError> {
+    crate::knobs::abort_at_start_if_asked();
     let node = channel::node("vdyn-controller")?;
     let measurements: Receiver<MeasurementSample> =
         Receiver::open(&node, &o.prefix, services::MEASUREMENT)?;

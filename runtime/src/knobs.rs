@@ -9,6 +9,18 @@ pub const WIRE_VERSION_ENV: &str = "VDYN_TEST_WIRE_VERSION";
 /// (timing must not change any result); the value seeds the choice.
 pub const CONTROLLER_JITTER_ENV: &str = "VDYN_TEST_CONTROLLER_JITTER";
 
+/// With `test-knobs`: the controller aborts (SIGABRT) as it starts, before it connects: a
+/// process that dies during the start-up.
+pub const CONTROLLER_ABORT_AT_START_ENV: &str = "VDYN_TEST_CONTROLLER_ABORT_AT_START";
+
+/// Aborts the process if a test asked it to die at its start.
+pub fn abort_at_start_if_asked() {
+    #[cfg(feature = "test-knobs")]
+    if std::env::var_os(CONTROLLER_ABORT_AT_START_ENV).is_some() {
+        std::process::abort();
+    }
+}
+
 /// The wire version a test asks a child to announce.
 #[cfg(feature = "test-knobs")]
 pub fn wire_version() -> Option<u32> {

@@ -120,6 +120,16 @@ pub enum RuntimeError {
         /// How it ended, if it did.
         exit: String,
     },
+    /// A child ended before it had connected (a crash, a kill, a refusal of its own).
+    #[error("the {role} process {how} during start-up ({status})")]
+    EndedAtStart {
+        /// Which child.
+        role: Role,
+        /// "died" (killed by a signal) or "exited".
+        how: Gone,
+        /// Its exit status, as the operating system gave it.
+        status: String,
+    },
     /// The processes could not be placed on their cores.
     #[error("cannot place the processes on their cores: {0}")]
     Layout(#[from] crate::affinity::PinError),
@@ -146,10 +156,45 @@ pub fn run_multi(
     outputs: Outputs,
 ) -> Result<RunReport, RunError> {
     // Refuse what the plant or the controller would refuse before any process starts.
-    let _ = InProcess::new(scenario)?;
-    let mut stepper = MultiProcess::launch(scenario, options, controls)
-        .map_err(|e| RunError::Runtime(Box::new(e)))?;
-    run::run_stepper(scenario, out_dir, &mut stepper, controls, observer, outputs)
+    let initial = InProcess::new(scenario)?.initial();
+    match MultiProcess::launch(scenario, options, controls) {
+        Ok(mut stepper) => {
+            run::run_stepper(scenario, out_dir, &mut stepper, controls, observer, outputs)
+        }
+        // A run that could not start still leaves its outputs: the initial state, and a
+        // summary that says why it did not complete.
+        Err(e) => run::run_stepper(
+            scenario,
+            out_dir,
+            &mut NotStarted {
+                initial,
+                error: Some(e),
+            },
+            controls,
+            observer,
+            outputs,
+        ),
+    }
+}
+
+/// The stepper of a run whose processes could not be started: its first step fails with why.
+struct NotStarted {
+    initial: TruthState,
+    error: Option<RuntimeError>,
+}
+
+impl Stepper for NotStarted {
+    fn initial(&mut self) -> TruthState {
+        self.initial
+    }
+
+    fn step(&mut self, _: &StepRequest) -> Result<(TruthState, Telemetry), StepFailed> {
+        let e = self
+            .error
+            .take()
+            .unwrap_or(RuntimeError::Protocol("the run did not start".into()));
+        Err(StepFailed::Runtime(Box::new(e)))
+    }
 }
 
 /// Plant and controller in their own processes.
@@ -257,10 +302,21 @@ impl MultiProcess {
             Role::Controller => &mut self.controller,
             _ => &mut self.plant,
         };
-        RuntimeError::Connect {
-            role,
-            seconds: CONNECT_TIMEOUT.as_secs(),
-            exit: child.exit_note(),
+        match child.exited() {
+            Some(status) => RuntimeError::EndedAtStart {
+                role,
+                how: if status.signal().is_some() {
+                    Gone::Died
+                } else {
+                    Gone::Exited
+                },
+                status: status.to_string(),
+            },
+            None => RuntimeError::Connect {
+                role,
+                seconds: CONNECT_TIMEOUT.as_secs(),
+                exit: String::new(),
+            },
         }
     }
 

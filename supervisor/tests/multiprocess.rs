@@ -512,3 +512,31 @@ fn an_output_directory_in_use_is_refused_and_an_earlier_summary_never_stays() {
     assert_eq!(summary(&out)["completed"], true);
     assert!(!out.join("summary.json.tmp").exists());
 }
+
+#[test]
+fn a_child_that_dies_during_start_up_is_named_at_once_and_the_outputs_say_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = scenario(dir.path(), "14dof_13ms", 1.0);
+    let out = dir.path().join("dies_at_start");
+    let started = Instant::now();
+    let o = command(&s, &out, &[])
+        .env("VDYN_TEST_CONTROLLER_ABORT_AT_START", "1")
+        .output()
+        .unwrap();
+    let took = started.elapsed();
+    let err = stderr(&o);
+    println!("reported after {took:?}: {err}");
+    assert!(!o.status.success());
+    assert!(
+        err.contains("the controller process died during start-up"),
+        "{err}"
+    );
+    // Not the connect timeout (20 s): the exit is seen as it happens. 15 s only guards a hang.
+    assert!(took < Duration::from_secs(15), "{took:?}");
+    let s = summary(&out);
+    assert_eq!(s["completed"], false);
+    assert_eq!(s["steps_completed"], 0);
+    assert!(s["error"].as_str().unwrap().contains("controller"));
+    let trace = std::fs::read_to_string(out.join("trace.csv")).unwrap();
+    assert_eq!(trace.lines().count(), 2, "the header and the initial state");
+}
