@@ -213,6 +213,7 @@ pub fn run_stepper(
     // This run's directory until it ends; what an earlier run left there goes first.
     let _lock = OutputLock::take(out_dir)?;
     remove_earlier_outputs(out_dir)?;
+    crate::record::check_space(out_dir, scenario, outputs == Outputs::WithBinary)?;
     let trace_path = out_dir.join(TRACE_FILE);
     let summary_path = out_dir.join(SUMMARY_FILE);
     let mut trace = TraceWriter::create(&trace_path)?;

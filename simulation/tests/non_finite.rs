@@ -68,3 +68,21 @@ fn a_drive_torque_of_1e308_with_the_baseline_stops_naming_the_traction_force() {
     }]);
     stops_naming(&s, "v_traction_force");
 }
+
+#[test]
+fn a_run_whose_outputs_would_not_fit_on_the_disk_is_refused_before_it_starts() {
+    let out = tempfile::tempdir().unwrap();
+    let free = simulation::record::free_bytes(out.path()).expect("statvfs answers");
+    // Enough steps for twice the free space, whatever the disk: refused up front (a run of
+    // this length would otherwise take hours; the refusal takes no step).
+    let mut s = case("lane_change_3dof_20ms", 1.0);
+    s.record_every = 1;
+    s.steps = (2 * free) / 3000 + 1000;
+    let err = run::run(&s, out.path()).unwrap_err();
+    let text = err.to_string();
+    assert!(
+        text.contains("the run's outputs need up to") && text.contains("MB free"),
+        "{text}"
+    );
+    assert!(!out.path().join("summary.json").exists());
+}

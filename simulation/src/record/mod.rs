@@ -35,6 +35,20 @@ pub enum RecordError {
         path: String,
         source: std::io::Error,
     },
+    /// The outputs would not fit in the space left on the disk.
+    #[error(
+        "{dir}: the run's outputs need up to {need_mb} MB and the disk has {free_mb} MB free: \
+         free some space, choose another --out, record every n-th step (`record_every`), or \
+         leave out trace.bin"
+    )]
+    NoSpace {
+        /// The output directory.
+        dir: String,
+        /// Space the outputs may need \[MB\].
+        need_mb: u64,
+        /// Space free \[MB\].
+        free_mb: u64,
+    },
     /// Writing or flushing failed (a full disk, a removed directory...).
     #[error("{path}: cannot write: {source}")]
     Write {
@@ -198,4 +212,53 @@ pub fn remove_earlier_outputs(dir: &Path) -> Result<(), RecordError> {
         }
     }
     Ok(())
+}
+
+/// What a trace row takes in `trace.csv`, at most \[bytes\]: 120 columns of up to 24 characters
+/// (ryu's longest f64) and a comma each; a real row is nearer 1.8 KB.
+const CSV_ROW_BYTES: u64 = 120 * 25;
+/// What a step takes in `trace.bin`, at most \[bytes\] (a record is about 0.9 KB).
+const BINARY_STEP_BYTES: u64 = 1200;
+
+/// The space a run's outputs need, at most \[bytes\].
+pub fn output_bytes(scenario: &crate::scenario::Scenario, binary: bool) -> u64 {
+    let rows = scenario.steps / scenario.record_every + 2;
+    let mut bytes = rows.saturating_mul(CSV_ROW_BYTES) + (64 << 10);
+    if binary {
+        bytes = bytes.saturating_add(scenario.steps.saturating_mul(BINARY_STEP_BYTES));
+    }
+    bytes
+}
+
+/// The space free for an unprivileged writer in the file system of `dir` \[bytes\], if the
+/// system says.
+pub fn free_bytes(dir: &Path) -> Option<u64> {
+    use std::os::unix::ffi::OsStrExt;
+    let path = std::ffi::CString::new(dir.as_os_str().as_bytes()).ok()?;
+    // SAFETY: statvfs reads the NUL-terminated path and writes only the struct it is given.
+    unsafe {
+        let mut st: libc::statvfs = std::mem::zeroed();
+        if libc::statvfs(path.as_ptr(), &mut st) != 0 {
+            return None;
+        }
+        Some((st.f_bavail as u64).saturating_mul(st.f_frsize as u64))
+    }
+}
+
+/// Refuses a run whose outputs would not fit in the space free in `dir`, up front, rather than
+/// failing at the step where the disk fills.
+pub fn check_space(
+    dir: &Path,
+    scenario: &crate::scenario::Scenario,
+    binary: bool,
+) -> Result<(), RecordError> {
+    let need = output_bytes(scenario, binary);
+    match free_bytes(dir) {
+        Some(free) if free < need => Err(RecordError::NoSpace {
+            dir: dir.display().to_string(),
+            need_mb: need.div_ceil(1 << 20),
+            free_mb: free >> 20,
+        }),
+        _ => Ok(()),
+    }
 }
