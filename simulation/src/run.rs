@@ -217,18 +217,11 @@ pub fn run_stepper(
     let trace_path = out_dir.join(TRACE_FILE);
     let summary_path = out_dir.join(SUMMARY_FILE);
     let mut trace = TraceWriter::create(&trace_path)?;
-    let header = Header {
-        magic: binary::MAGIC,
-        wire_version: binary::FORMAT_VERSION,
-        scenario_file: scenario.file.clone(),
-        scenario: scenario.name.clone(),
-        controller: spec.controller.name().to_string(),
-        steps: scenario.steps,
-        modified: scenario.modified.clone(),
-    };
+    // The header (with the resolved run's digest) only for a run that keeps its binary trace.
+    let header = (outputs == Outputs::WithBinary).then(|| Header::of(scenario));
     let binary_path = out_dir.join(BINARY_FILE);
-    let mut binary = if outputs == Outputs::WithBinary {
-        BinaryWriter::create(&binary_path, &header)
+    let mut binary = if let Some(header) = header {
+        header.and_then(|h| BinaryWriter::create(&binary_path, &h))
     } else {
         BinaryWriter::none(&binary_path)
     }

@@ -22,12 +22,23 @@ pub struct ReplayArgs {
 /// Replays or checks the recording.
 pub fn replay(args: ReplayArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
     if args.check {
-        let n = simulation::replay::check(&args.trace).map_err(Box::new)?;
-        let _ = writeln!(
-            stdout,
-            "{}: {n} steps, every one the same bits as a rerun",
-            args.trace.display()
-        );
+        let c = simulation::replay::check(&args.trace).map_err(Box::new)?;
+        let _ = match &c.stopped {
+            None => writeln!(
+                stdout,
+                "{}: {} steps, every one the same bits as a rerun",
+                args.trace.display(),
+                c.steps
+            ),
+            Some(why) => writeln!(
+                stdout,
+                "{}: {} steps, every one the same bits as a rerun; the recorded run stopped                  there, {} steps short of its {}: {why}",
+                args.trace.display(),
+                c.steps,
+                c.planned.saturating_sub(c.steps),
+                c.planned
+            ),
+        };
     }
     if let Some(out) = &args.out {
         let r = simulation::replay::to_csv(&args.trace, out).map_err(Box::new)?;

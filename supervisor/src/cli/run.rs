@@ -51,6 +51,10 @@ pub struct RunArgs {
     /// as possible].
     #[arg(long)]
     pub pace: Option<f64>,
+    /// Keep no trace.bin (which `replay` reads; about 930 bytes a step whatever record_every
+    /// says): an older trace.bin in the output directory is removed.
+    #[arg(long)]
+    pub no_trace_bin: bool,
     /// Pin the supervisor, the plant and the controller to this CPU core (with --wait block,
     /// the fastest on a VM whose cross-core wake-ups are slow; see README) [default: no pin].
     #[arg(long)]
@@ -94,6 +98,11 @@ pub fn run(args: RunArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
         Some(p) => p,
         None => &mut (),
     };
+    let outputs = if args.no_trace_bin {
+        Outputs::WithoutBinary
+    } else {
+        Outputs::WithBinary
+    };
     let report = if args.in_process {
         let mut stepper = InProcess::new(&scenario).map_err(RunError::from)?;
         run_stepper(
@@ -102,7 +111,7 @@ pub fn run(args: RunArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
             &mut stepper,
             &controls,
             observer,
-            Outputs::WithBinary,
+            outputs,
         )?
     } else {
         // On one core a spinning process only delays the one it waits for: block there.
@@ -124,14 +133,7 @@ pub fn run(args: RunArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
             program,
             layout,
         };
-        run_multi(
-            &scenario,
-            &args.out,
-            &options,
-            &controls,
-            observer,
-            Outputs::WithBinary,
-        )?
+        run_multi(&scenario, &args.out, &options, &controls, observer, outputs)?
     };
     let s = &report.summary;
     let t = &report.timing;
