@@ -8,6 +8,7 @@
 
 use crate::projection::ProjectionBound;
 use plant::VehicleParams;
+use plant::params::{in_range, read_input_file};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -280,17 +281,58 @@ pub fn whole_multiple(value: f64, unit: f64) -> Option<u64> {
         .then(|| n.round() as u64)
 }
 
+/// The plausible range of a setting: inclusive bounds and the unit, for messages.
+type Range = (f64, f64, &'static str);
+
+// Plausibility ranges of the controller file's numbers: generous, to refuse what no controller
+// has (a typo, 1e308, a subnormal, a sign slip), not to judge a tuning. The thesis' own values
+// (C.2, C.3) lie well inside.
+
+/// The control period: 1 µs (a 1 MHz loop) to the 0.1 s the plant's step may reach; 1 ms in
+/// both files.
+const PERIOD: Range = (1e-6, 0.1, "s");
+/// PI and side-slip guard gains and integral limits, ≥ 0: the largest in the files is 4e5
+/// (pitch); 1e9 N m per radian is a thousand times a car's roll stiffness.
+const GAIN: Range = (0.0, 1e9, "");
+/// The side-slip guard's reference speed V_0: road speeds, 16-17 m/s in the files.
+const SPEED: Range = (0.0, 100.0, "m/s");
+/// μ of the reference's friction limit: wet ice 0.05 to racing slicks 2, with margin.
+const FRICTION: Range = (1e-2, 5.0, "");
+/// The steering limit: 5° in the files; 30° is the whole road-wheel range of a car.
+const STEER_DEG: Range = (1e-3, 30.0, "deg");
+/// A wheel motor's torque: 1500 N m in the files; a truck's wheel takes some 1e4.
+const WHEEL_TORQUE: Range = (1e-3, 1e6, "N m");
+/// The share of μ N R a wheel's torque may use: 1 in the files.
+const FRICTION_SHARE: Range = (1e-3, 10.0, "");
+/// The active suspension's force: 3 kN in the files; a truck's axle carries 1e5 N.
+const SUSPENSION_FORCE: Range = (1e-3, 1e7, "N");
+/// A_m = am I: C.2/C.3's −1e7 (P = I with q = 2e7); negative (stable), its magnitude within
+/// 1e-6 to 1e9 so that P = q/(2|am|) stays far from overflow and underflow.
+const AM: Range = (-1e9, -1e-6, "");
+/// Q = q I: C.2/C.3's 2e7.
+const Q: Range = (1e-6, 1e9, "");
+/// The load floor of B_n(t) as a fraction of the static load: 0.3 in the files.
+const LOAD_FLOOR: Range = (1e-3, 1.0, "");
+/// θ_max: the groups' bounds in the files span 1e-18 (the `other` elements, zero in effect)
+/// to 0.5 (traction per force).
+const GROUP_BOUND: Range = (1e-30, 1e9, "");
+/// ε, the projection's dimensionless tolerance: 0.053 to 0.2 in the files.
+const TOLERANCE: Range = (1e-3, 10.0, "");
+/// γ, the adaptation rate, ≥ 0: 1e-9 to 10 in the files.
+const RATE: Range = (0.0, 1e9, "");
+
 impl ControllerConfig {
     /// The loop delay of `adaptive.loop_delay` in control periods.
     pub fn loop_delay_periods(&self) -> u64 {
         (self.adaptive.loop_delay / self.period).round() as u64
     }
 
-    /// Reads a controller file and its vehicle model file.
+    /// Reads a controller file and its vehicle model file (each at most
+    /// [`plant::params::MAX_INPUT_FILE_BYTES`]).
     pub fn from_file(path: impl AsRef<Path>) -> Result<LoadedController, ControllerConfigError> {
         let path = path.as_ref();
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| ControllerConfigError::Io {
+        let text = read_input_file(path).map_err(|source| ControllerConfigError::Io {
             file: file.clone(),
             source,
         })?;
@@ -325,66 +367,45 @@ impl ControllerConfig {
     }
 
     fn validate(&self) -> Result<(), (String, String)> {
-        let positive = |field: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err((
-                    field.to_string(),
-                    format!("must be a positive finite number, got {v}"),
-                ))
-            }
+        let range = |field: &str, v: f64, (min, max, unit): Range| {
+            in_range(field, v, min, max, unit).map(|_| ())
         };
-        let non_negative = |field: &str, v: f64| {
-            if v.is_finite() && v >= 0.0 {
-                Ok(())
-            } else {
-                Err((
-                    field.to_string(),
-                    format!("must be zero or positive and finite, got {v}"),
-                ))
-            }
+        let pi = |name: &str, g: &PiGains| {
+            range(&format!("{name}.kp"), g.kp, GAIN)?;
+            range(&format!("{name}.ki"), g.ki, GAIN)?;
+            range(&format!("{name}.integral_limit"), g.integral_limit, GAIN)
         };
-        positive("period", self.period)?;
-        if self.period > 0.1 {
-            return Err((
-                "period".into(),
-                format!("must be at most 0.1 s, got {}", self.period),
-            ));
-        }
-        for (name, g) in [
-            ("traction", &self.traction),
-            ("yaw", &self.yaw),
-            ("side_slip", &self.side_slip),
-            ("roll", &self.roll),
-            ("pitch", &self.pitch),
-            ("baseline.pitch", &self.baseline.pitch),
-            ("baseline.roll", &self.baseline.roll),
-        ] {
-            non_negative(&format!("{name}.kp"), g.kp)?;
-            non_negative(&format!("{name}.ki"), g.ki)?;
-            non_negative(&format!("{name}.integral_limit"), g.integral_limit)?;
-        }
-        non_negative("side_slip_guard.kp", self.side_slip_guard.kp)?;
-        non_negative("side_slip_guard.kd", self.side_slip_guard.kd)?;
-        non_negative(
+        // In the file's order, so that the first wrong field is the one named.
+        range("period", self.period, PERIOD)?;
+        pi("traction", &self.traction)?;
+        pi("yaw", &self.yaw)?;
+        pi("side_slip", &self.side_slip)?;
+        range("side_slip_guard.kp", self.side_slip_guard.kp, GAIN)?;
+        range("side_slip_guard.kd", self.side_slip_guard.kd, GAIN)?;
+        range(
             "side_slip_guard.threshold_reference_speed",
             self.side_slip_guard.threshold_reference_speed,
+            SPEED,
         )?;
-        positive("reference.friction", self.reference.friction)?;
-        positive("limits.steer_deg", self.limits.steer_deg)?;
-        if self.limits.steer_deg > 30.0 {
-            return Err((
-                "limits.steer_deg".into(),
-                format!("must be at most 30 degrees, got {}", self.limits.steer_deg),
-            ));
-        }
-        positive("limits.wheel_torque", self.limits.wheel_torque)?;
-        positive(
+        range("reference.friction", self.reference.friction, FRICTION)?;
+        pi("roll", &self.roll)?;
+        pi("pitch", &self.pitch)?;
+        range("limits.steer_deg", self.limits.steer_deg, STEER_DEG)?;
+        range(
+            "limits.wheel_torque",
+            self.limits.wheel_torque,
+            WHEEL_TORQUE,
+        )?;
+        range(
             "limits.friction_torque_share",
             self.limits.friction_torque_share,
+            FRICTION_SHARE,
         )?;
-        positive("limits.suspension_force", self.limits.suspension_force)?;
+        range(
+            "limits.suspension_force",
+            self.limits.suspension_force,
+            SUSPENSION_FORCE,
+        )?;
         let a = &self.adaptive;
         if !(a.am.is_finite() && a.am < 0.0) {
             return Err((
@@ -395,8 +416,13 @@ impl ControllerConfig {
                 ),
             ));
         }
-        positive("adaptive.q", a.q)?;
-        positive("adaptive.load_floor_fraction", a.load_floor_fraction)?;
+        range("adaptive.am", a.am, AM)?;
+        range("adaptive.q", a.q, Q)?;
+        range(
+            "adaptive.load_floor_fraction",
+            a.load_floor_fraction,
+            LOAD_FLOOR,
+        )?;
         if !(a.loop_delay.is_finite() && (0.0..=1.0).contains(&a.loop_delay))
             || whole_multiple(a.loop_delay, self.period).is_none()
         {
@@ -422,9 +448,9 @@ impl ControllerConfig {
             ("other", &g.other),
         ] {
             let f = |k: &str| format!("adaptive.groups.{name}.{k}");
-            positive(&f("bound"), group.bound)?;
-            positive(&f("tolerance"), group.tolerance)?;
-            non_negative(&f("rate"), group.rate)?;
+            range(&f("bound"), group.bound, GROUP_BOUND)?;
+            range(&f("tolerance"), group.tolerance, TOLERANCE)?;
+            range(&f("rate"), group.rate, RATE)?;
             if !(group.init.is_finite() && group.init.abs() <= group.bound) {
                 return Err((
                     f("init"),
@@ -441,6 +467,8 @@ impl ControllerConfig {
                 format!("must be within ±1, got {}", self.baseline.fixed_ratio),
             ));
         }
+        pi("baseline.pitch", &self.baseline.pitch)?;
+        pi("baseline.roll", &self.baseline.roll)?;
         Ok(())
     }
 }

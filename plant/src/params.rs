@@ -380,12 +380,161 @@ pub struct LowSpeed {
     pub max_brake_torque: f64,
 }
 
+/// The largest input file (scenario, vehicle, controller) that is read: 1 MiB. The bundled
+/// files are a few kilobytes of TOML; a bigger "file" is the wrong file (`/dev/zero`, a log, a
+/// binary), and reading it whole would only exhaust the memory.
+pub const MAX_INPUT_FILE_BYTES: u64 = 1 << 20;
+
+/// Reads a text input file of at most [`MAX_INPUT_FILE_BYTES`].
+///
+/// The bytes are read through [`std::io::Read::take`], never trusting the file's length: a
+/// character device (`/dev/zero`) or a FIFO reports none and may never end. A file with more than
+/// the limit is refused with [`std::io::ErrorKind::FileTooLarge`], one that is not UTF-8 with
+/// [`std::io::ErrorKind::InvalidData`]; the callers add the file's name.
+pub fn read_input_file(path: &Path) -> std::io::Result<String> {
+    use std::io::Read;
+    let file = std::fs::File::open(path)?;
+    let mut bytes = Vec::new();
+    file.take(MAX_INPUT_FILE_BYTES + 1)
+        .read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > MAX_INPUT_FILE_BYTES {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::FileTooLarge,
+            format!(
+                "it has more than {MAX_INPUT_FILE_BYTES} bytes, the limit of an input file (1 MiB; \
+                 the bundled files are a few kilobytes of TOML): is it the right file?"
+            ),
+        ));
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!("it is not UTF-8 text: {e}"),
+        )
+    })
+}
+
+/// A number for a message: plain when it reads well, in exponent form when it is very large or
+/// very small.
+pub fn shown(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-3..1e5).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
+/// Checks that `v` lies within `min..=max` (NaN never does); the error names `field`, the range
+/// and its unit.
+pub fn in_range(
+    field: &str,
+    v: f64,
+    min: f64,
+    max: f64,
+    unit: &str,
+) -> Result<f64, (String, String)> {
+    if v >= min && v <= max {
+        Ok(v)
+    } else {
+        let unit = if unit.is_empty() {
+            String::new()
+        } else {
+            format!(" {unit}")
+        };
+        Err((
+            field.to_string(),
+            format!(
+                "must be from {} to {}{unit}, got {}",
+                shown(min),
+                shown(max),
+                shown(v)
+            ),
+        ))
+    }
+}
+
+/// The plausible range of a physical quantity: inclusive bounds and the unit, for messages.
+type Range = (f64, f64, &'static str);
+
+// Plausibility ranges of the vehicle file's numbers. Each is generous, usually orders of
+// magnitude around what road vehicles have, from a 1 kg model car to a 100 t truck: the point is
+// to refuse what no vehicle has (a typo, a unit slip, 1e308, a subnormal), not to judge a design.
+// A range that starts above zero does so because the models divide by the value.
+
+/// m: the thesis car is 1300 kg; a 1 kg model car to a 100 t road train.
+const MASS: Range = (1.0, 1e5, "kg");
+/// m_u per corner: 30 kg in the thesis, 10 g (a model car) to 10 t (a loaded truck axle end).
+const UNSPRUNG_MASS: Range = (1e-2, 1e4, "kg");
+/// I_x, I_y, I_z: passenger cars have 250-5000 kg m², a model car about 1e-2, a truck 1e5-1e6.
+const BODY_INERTIA: Range = (1e-3, 1e7, "kg m^2");
+/// I_w: a car's wheel 0.5-3 kg m², a truck's about 30, a mining truck's some hundreds, a model
+/// car's 1e-5.
+const WHEEL_INERTIA: Range = (1e-5, 1e3, "kg m^2");
+/// a: from a model car's centimetres to a long bus's metres (and less than L, checked apart).
+const CG_TO_FRONT_AXLE: Range = (1e-2, 20.0, "m");
+/// L: a model car's wheelbase is 0.1-0.3 m, a car's 2.5-3, a long bus's 7-8.
+const WHEELBASE: Range = (0.1, 20.0, "m");
+/// w: 1.6 m in the thesis; 0.1 m (a model car) to 10 m (beyond a mining truck's 6-7 m).
+const TRACK: Range = (0.1, 10.0, "m");
+/// h: a race car's 0.25 m, a truck's 2 m; 1 cm to 5 m.
+const CG_HEIGHT: Range = (1e-2, 5.0, "m");
+/// R: a scooter's 0.1 m to a mining truck's 2 m (a 4 m tire).
+const WHEEL_RADIUS: Range = (0.05, 2.0, "m");
+/// g: the Moon's 1.6, the Earth's 9.81, Jupiter's 24.8 m/s².
+const GRAVITY: Range = (0.1, 100.0, "m/s^2");
+/// ρ: vacuum (0), sea level 1.2, the surface of Venus 65 kg/m³.
+const AIR_DENSITY: Range = (0.0, 100.0, "kg/m^3");
+/// C_d: cars 0.2-0.4, trucks 0.6-1, a flat plate 1.2, a parachute about 2.
+const DRAG: Range = (0.0, 5.0, "");
+/// A_f: cars 2-2.5 m², trucks about 10 m², a mining truck some 50 m².
+const FRONTAL_AREA: Range = (0.0, 100.0, "m^2");
+/// k_s: a car's 1e4-1e5 N/m, a truck's 1e6; a model car's some hundreds.
+const SPRING: Range = (10.0, 1e8, "N/m");
+/// c_s: a car's 1e3-5e3 N s/m, a truck's up to 5e4; 0 is an undamped suspension.
+const DAMPER: Range = (0.0, 1e7, "N s/m");
+/// k_u: a car tire's 2e5 N/m, a truck tire's 1e6-2e6, a model car's 1e3.
+const TIRE_STIFFNESS: Range = (100.0, 1e9, "N/m");
+/// C_α per unit load: 10-20 /rad for car tires (0.17-0.35 per degree).
+const CORNERING: Range = (1e-2, 200.0, "1/rad");
+/// C_λ per unit load: 10-50 for car tires (29.6 in the thesis).
+const LONGITUDINAL_STIFFNESS: Range = (1e-2, 1000.0, "");
+/// μ: wet ice about 0.05, dry asphalt 0.8-1.2, racing slicks 1.5-2; up to 5.
+const FRICTION: Range = (1e-2, 5.0, "");
+/// The magic formula's shape factors (b0 = C_x, pcy1 = C_y): 1.3-1.7 in every published set.
+const SHAPE: Range = (1e-2, 10.0, "");
+/// b1..b12 of the 1989 form (F_z in kN, slip in percent): the thesis' largest is b2 = 1225 N
+/// per kN, published sets stay within some thousands.
+const MF_COEFFICIENT: Range = (-1e5, 1e5, "");
+/// b5, the stiffness' exponential decay with load per kN: −0.027 in the thesis; at ±1 the
+/// stiffness changes by a factor e per kN already.
+const MF_DECAY: Range = (-1.0, 1.0, "1/kN");
+/// F_z0: a car tire's 3-5 kN, a truck tire's 30 kN; 1 N (a model car) to 1 MN.
+const NOMINAL_LOAD: Range = (1.0, 1e6, "N");
+/// pdy1, pdy2: peak friction about 1 and its variation with load about −0.2.
+const MF_FRICTION: Range = (-100.0, 100.0, "");
+/// pey1..3: curvature and its variations, of order 1-10 (pey3 is −10 in C.5).
+const MF_CURVATURE: Range = (-1e3, 1e3, "");
+/// |pky1|: the cornering stiffness over F_z0, 10-30 /rad for car tires (21.9 in C.5).
+const MF_CORNERING: Range = (1e-2, 1e3, "");
+/// pky2: the load (over F_z0) where the cornering stiffness peaks, 1.5-3 for car tires.
+const MF_CORNERING_PEAK: Range = (1e-2, 100.0, "");
+/// f0, f1, f2, C_r: a car tire's 0.01, sand's 0.3.
+const ROLLING: Range = (0.0, 1.0, "");
+/// v_min, v_αmin: the thesis' 2.5 and 0.5 m/s; a floor beyond road speeds means nothing.
+const FLOOR_SPEED: Range = (1e-2, 100.0, "m/s");
+/// ω_ε: 1 rad/s in the thesis; 1000 rad/s is a wheel at 330 m/s.
+const FLOOR_WHEEL_SPEED: Range = (1e-3, 1e3, "rad/s");
+/// A wheel's brake: a car's 2000-4000 N m, a truck's 2e4-5e4.
+const BRAKE_TORQUE: Range = (0.0, 1e6, "N m");
+/// The largest peak friction coefficient the magic formula may give at a static load: as μ.
+const MAX_PEAK_FRICTION: f64 = 5.0;
+
 impl VehicleParams {
-    /// Reads and validates a vehicle file.
+    /// Reads and validates a vehicle file (at most [`MAX_INPUT_FILE_BYTES`]).
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self, ParamsError> {
         let path = path.as_ref();
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| ParamsError::Io {
+        let text = read_input_file(path).map_err(|source| ParamsError::Io {
             file: file.clone(),
             source,
         })?;
@@ -407,82 +556,136 @@ impl VehicleParams {
         Ok(p)
     }
 
-    /// Checks that every value is physically possible; returns the field and the reason.
-    pub fn validate(&self) -> Result<(), (String, String)> {
-        let positive = [
-            ("mass.sprung", self.mass.sprung),
-            ("mass.unsprung", self.mass.unsprung),
-            ("inertia.roll", self.inertia.roll),
-            ("inertia.pitch", self.inertia.pitch),
-            ("inertia.yaw", self.inertia.yaw),
-            ("inertia.wheel", self.inertia.wheel),
-            ("geometry.cg_to_front_axle", self.geometry.cg_to_front_axle),
-            ("geometry.wheelbase", self.geometry.wheelbase),
-            ("geometry.track", self.geometry.track),
-            ("geometry.cg_height", self.geometry.cg_height),
-            ("geometry.wheel_radius", self.geometry.wheel_radius),
-            ("environment.gravity", self.environment.gravity),
-            ("suspension.front_spring", self.suspension.front_spring),
-            ("suspension.rear_spring", self.suspension.rear_spring),
+    /// Every numeric field with its plausibility range, in the file's order.
+    fn ranged_fields(&self) -> Vec<(&'static str, f64, Range)> {
+        let (lin, lon, lat) = (
+            &self.tire.linear,
+            &self.tire.longitudinal,
+            &self.tire.lateral,
+        );
+        let (s, rr, low) = (&self.suspension, &self.rolling_resistance, &self.low_speed);
+        vec![
+            ("mass.sprung", self.mass.sprung, MASS),
+            ("mass.unsprung", self.mass.unsprung, UNSPRUNG_MASS),
+            ("inertia.roll", self.inertia.roll, BODY_INERTIA),
+            ("inertia.pitch", self.inertia.pitch, BODY_INERTIA),
+            ("inertia.yaw", self.inertia.yaw, BODY_INERTIA),
+            ("inertia.wheel", self.inertia.wheel, WHEEL_INERTIA),
+            (
+                "geometry.cg_to_front_axle",
+                self.geometry.cg_to_front_axle,
+                CG_TO_FRONT_AXLE,
+            ),
+            ("geometry.wheelbase", self.geometry.wheelbase, WHEELBASE),
+            ("geometry.track", self.geometry.track, TRACK),
+            ("geometry.cg_height", self.geometry.cg_height, CG_HEIGHT),
+            (
+                "geometry.wheel_radius",
+                self.geometry.wheel_radius,
+                WHEEL_RADIUS,
+            ),
+            ("environment.gravity", self.environment.gravity, GRAVITY),
+            (
+                "environment.air_density",
+                self.environment.air_density,
+                AIR_DENSITY,
+            ),
+            ("aero.drag_coefficient", self.aero.drag_coefficient, DRAG),
+            ("aero.frontal_area", self.aero.frontal_area, FRONTAL_AREA),
+            ("suspension.front_spring", s.front_spring, SPRING),
+            ("suspension.rear_spring", s.rear_spring, SPRING),
+            ("suspension.front_damper", s.front_damper, DAMPER),
+            ("suspension.rear_damper", s.rear_damper, DAMPER),
             (
                 "suspension.front_tire_stiffness",
-                self.suspension.front_tire_stiffness,
+                s.front_tire_stiffness,
+                TIRE_STIFFNESS,
             ),
             (
                 "suspension.rear_tire_stiffness",
-                self.suspension.rear_tire_stiffness,
+                s.rear_tire_stiffness,
+                TIRE_STIFFNESS,
             ),
             (
                 "tire.linear.front_cornering",
-                self.tire.linear.front_cornering,
+                lin.front_cornering,
+                CORNERING,
             ),
+            ("tire.linear.rear_cornering", lin.rear_cornering, CORNERING),
             (
-                "tire.linear.rear_cornering",
-                self.tire.linear.rear_cornering,
+                "tire.linear.longitudinal",
+                lin.longitudinal,
+                LONGITUDINAL_STIFFNESS,
             ),
-            ("tire.linear.longitudinal", self.tire.linear.longitudinal),
-            ("tire.linear.friction", self.tire.linear.friction),
-            ("tire.lateral.nominal_load", self.tire.lateral.nominal_load),
-            ("tire.lateral.pcy1", self.tire.lateral.pcy1),
-            ("tire.lateral.pky2", self.tire.lateral.pky2),
-            ("tire.longitudinal.b0", self.tire.longitudinal.b0),
-            ("low_speed.slip_speed", self.low_speed.slip_speed),
+            ("tire.linear.friction", lin.friction, FRICTION),
+            ("tire.longitudinal.b0", lon.b0, SHAPE),
+            ("tire.longitudinal.b1", lon.b1, MF_COEFFICIENT),
+            ("tire.longitudinal.b2", lon.b2, MF_COEFFICIENT),
+            ("tire.longitudinal.b3", lon.b3, MF_COEFFICIENT),
+            ("tire.longitudinal.b4", lon.b4, MF_COEFFICIENT),
+            ("tire.longitudinal.b5", lon.b5, MF_DECAY),
+            ("tire.longitudinal.b6", lon.b6, MF_COEFFICIENT),
+            ("tire.longitudinal.b7", lon.b7, MF_COEFFICIENT),
+            ("tire.longitudinal.b8", lon.b8, MF_COEFFICIENT),
+            ("tire.longitudinal.b9", lon.b9, MF_COEFFICIENT),
+            ("tire.longitudinal.b10", lon.b10, MF_COEFFICIENT),
+            ("tire.longitudinal.b11", lon.b11, MF_COEFFICIENT),
+            ("tire.longitudinal.b12", lon.b12, MF_COEFFICIENT),
+            ("tire.lateral.nominal_load", lat.nominal_load, NOMINAL_LOAD),
+            ("tire.lateral.pcy1", lat.pcy1, SHAPE),
+            ("tire.lateral.pdy1", lat.pdy1, MF_FRICTION),
+            ("tire.lateral.pdy2", lat.pdy2, MF_FRICTION),
+            ("tire.lateral.pey1", lat.pey1, MF_CURVATURE),
+            ("tire.lateral.pey2", lat.pey2, MF_CURVATURE),
+            ("tire.lateral.pey3", lat.pey3, MF_CURVATURE),
+            // Its magnitude is used: the range is checked on |pky1| below.
+            ("tire.lateral.pky1", lat.pky1.abs(), MF_CORNERING),
+            ("tire.lateral.pky2", lat.pky2, MF_CORNERING_PEAK),
+            ("rolling_resistance.f0", rr.f0, ROLLING),
+            ("rolling_resistance.f1", rr.f1, ROLLING),
+            ("rolling_resistance.f2", rr.f2, ROLLING),
+            ("rolling_resistance.linear", rr.linear, ROLLING),
+            ("low_speed.slip_speed", low.slip_speed, FLOOR_SPEED),
             (
                 "low_speed.slip_angle_speed",
-                self.low_speed.slip_angle_speed,
+                low.slip_angle_speed,
+                FLOOR_SPEED,
             ),
-            ("low_speed.wheel_speed", self.low_speed.wheel_speed),
-        ];
-        for (field, v) in positive {
-            if !(v.is_finite() && v > 0.0) {
-                return Err((
-                    field.into(),
-                    format!("must be a positive finite number, got {v}"),
-                ));
-            }
-        }
-        let non_negative = [
-            ("environment.air_density", self.environment.air_density),
-            ("aero.drag_coefficient", self.aero.drag_coefficient),
-            ("aero.frontal_area", self.aero.frontal_area),
-            ("suspension.front_damper", self.suspension.front_damper),
-            ("suspension.rear_damper", self.suspension.rear_damper),
-            ("rolling_resistance.f0", self.rolling_resistance.f0),
-            ("rolling_resistance.f1", self.rolling_resistance.f1),
-            ("rolling_resistance.f2", self.rolling_resistance.f2),
-            ("rolling_resistance.linear", self.rolling_resistance.linear),
+            ("low_speed.wheel_speed", low.wheel_speed, FLOOR_WHEEL_SPEED),
             (
                 "low_speed.max_brake_torque",
-                self.low_speed.max_brake_torque,
+                low.max_brake_torque,
+                BRAKE_TORQUE,
             ),
-        ];
-        for (field, v) in non_negative {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err((
-                    field.into(),
-                    format!("must be zero or positive and finite, got {v}"),
-                ));
+        ]
+    }
+
+    /// Checks that every value is physically plausible (README's "Vehicle parameter file
+    /// reference" lists the ranges); returns the field and the reason.
+    ///
+    /// Every number is checked against its own range first, in the file's order, so a wrong
+    /// value is named itself rather than through a quantity derived from it (a gravity of 1e308
+    /// is `environment.gravity`, not the tire that makes no sense at the loads it gives). Then
+    /// what ties fields together: a < L and the tire curves at the static loads.
+    pub fn validate(&self) -> Result<(), (String, String)> {
+        for (field, v, (min, max, unit)) in self.ranged_fields() {
+            if field == "tire.lateral.pky1" {
+                // Checked on its magnitude; the message shows the value as written.
+                if !(v >= min && v <= max) {
+                    return Err((
+                        field.into(),
+                        format!(
+                            "its magnitude (the cornering stiffness over F_z0) must be from {} \
+                             to {}, got {}",
+                            shown(min),
+                            shown(max),
+                            shown(self.tire.lateral.pky1)
+                        ),
+                    ));
+                }
+                continue;
             }
+            in_range(field, v, min, max, unit)?;
         }
         let g = &self.geometry;
         if g.cg_to_front_axle >= g.wheelbase {
@@ -505,59 +708,73 @@ impl VehicleParams {
             ));
         }
         let mf = &self.tire.longitudinal;
-        let all_lon = [
-            mf.b0, mf.b1, mf.b2, mf.b3, mf.b4, mf.b5, mf.b6, mf.b7, mf.b8, mf.b9, mf.b10, mf.b11,
-            mf.b12,
-        ];
-        if let Some(k) = all_lon.iter().position(|v| !v.is_finite()) {
-            return Err((format!("tire.longitudinal.b{k}"), "must be finite".into()));
-        }
         let lat = &self.tire.lateral;
-        for (field, v) in [
-            ("tire.lateral.pdy1", lat.pdy1),
-            ("tire.lateral.pdy2", lat.pdy2),
-            ("tire.lateral.pey1", lat.pey1),
-            ("tire.lateral.pey2", lat.pey2),
-            ("tire.lateral.pey3", lat.pey3),
-            ("tire.lateral.pky1", lat.pky1),
-        ] {
-            if !v.is_finite() {
-                return Err((field.into(), "must be finite".into()));
-            }
-        }
-        if lat.pky1 == 0.0 {
-            return Err((
-                "tire.lateral.pky1".into(),
-                "must not be zero (no cornering stiffness)".into(),
-            ));
-        }
-        // The tire must make force at the static loads: a peak that is not positive there means
-        // the coefficients are wrong (for example a sign slip in b1/b2 or pdy1).
-        for (i, n) in self.static_loads().iter().enumerate() {
+        let curves = crate::tire::MagicFormula::new(&self.tire);
+        // The tire must make force at the static loads, and as the load grows under braking or
+        // cornering (the load the plant's stability check takes, 1.25 times the largest): a
+        // peak that is not positive there means the coefficients are wrong (for example a sign
+        // slip in b1/b2 or pdy1), one above μ = 5 is no tire.
+        let static_loads = self.static_loads();
+        let largest = static_loads.iter().fold(0.0_f64, |a, &b| a.max(b));
+        let loads = static_loads
+            .iter()
+            .enumerate()
+            .map(|(i, &n)| (format!("the static load of wheel {}", i + 1), n))
+            .chain([(
+                "1.25 times the largest static load".to_string(),
+                1.25 * largest,
+            )]);
+        for (at, n) in loads {
             let fz_kn = n / 1000.0;
-            if (mf.b1 * fz_kn + mf.b2) * fz_kn <= 0.0 {
+            let peak = (mf.b1 * fz_kn + mf.b2) * fz_kn;
+            if peak.is_nan() || peak <= 0.0 {
                 return Err((
                     "tire.longitudinal.b1".into(),
                     format!(
-                        "peak longitudinal force (b1 Fz + b2) Fz is not positive at the static load of wheel {} ({n:.0} N)",
-                        i + 1
+                        "peak longitudinal force (b1 Fz + b2) Fz is not positive at {at} ({n:.0} N)"
+                    ),
+                ));
+            }
+            if peak > MAX_PEAK_FRICTION * n {
+                return Err((
+                    "tire.longitudinal.b2".into(),
+                    format!(
+                        "peak longitudinal force (b1 Fz + b2) Fz = {peak:.0} N at {at} ({n:.0} N) \
+                         is a friction coefficient above {MAX_PEAK_FRICTION}"
+                    ),
+                ));
+            }
+            let slope = curves.longitudinal_curve(n).slope();
+            if !(slope > 0.0 && slope.is_finite()) {
+                return Err((
+                    "tire.longitudinal.b4".into(),
+                    format!(
+                        "longitudinal slip stiffness (b3 Fz² + b4 Fz) e^(−b5 Fz) is not a positive \
+                         finite number at {at} ({n:.0} N), got {}",
+                        shown(slope)
                     ),
                 ));
             }
             let df = (n - lat.nominal_load) / lat.nominal_load;
-            if lat.pdy1 + lat.pdy2 * df <= 0.0 {
+            let mu_y = lat.pdy1 + lat.pdy2 * df;
+            if mu_y.is_nan() || mu_y <= 0.0 {
+                return Err((
+                    "tire.lateral.pdy1".into(),
+                    format!("lateral friction pdy1 + pdy2 df is not positive at {at} ({n:.0} N)"),
+                ));
+            }
+            if mu_y > MAX_PEAK_FRICTION {
                 return Err((
                     "tire.lateral.pdy1".into(),
                     format!(
-                        "lateral friction pdy1 + pdy2 df is not positive at the static load of wheel {} ({n:.0} N)",
-                        i + 1
+                        "lateral friction pdy1 + pdy2 df = {mu_y:.3} at {at} ({n:.0} N) is above \
+                         {MAX_PEAK_FRICTION}"
                     ),
                 ));
             }
         }
         Ok(())
     }
-
     /// b = L − a \[m\].
     pub fn b(&self) -> f64 {
         self.geometry.b()

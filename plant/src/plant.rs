@@ -31,6 +31,9 @@ use serde::{Deserialize, Serialize};
 /// above this margin of it.
 const RK4_REAL_LIMIT: f64 = 2.6;
 
+/// The most RK4 sub-steps a plant step may take.
+pub const MAX_SUB_STEPS: u32 = 1000;
+
 /// Which vehicle model the plant runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -100,7 +103,8 @@ pub enum PlantBuildError {
     /// The integration sub-step is too long for the stiffest dynamics of the model.
     #[error(
         "the RK4 sub-step of {sub_step_s} s is unstable for the {mode} (stiffness {rate:.0} 1/s, \
-         h·λ = {product:.2} > {limit}): use at least {needed} sub-steps, or raise {remedy}"
+         h·λ = {product:.2} > {limit}): {}",
+        unstable_advice(*.needed, .remedy)
     )]
     Unstable {
         /// h = step / sub_steps \[s\].
@@ -113,11 +117,25 @@ pub enum PlantBuildError {
         product: f64,
         /// The accepted limit of h λ.
         limit: f64,
-        /// Sub-steps that would do.
-        needed: u32,
-        /// Which parameters soften the mode.
-        remedy: &'static str,
+        /// Sub-steps that would do, when at most [`MAX_SUB_STEPS`] would; `None` when no
+        /// number of sub-steps the plant accepts would (the mode is too stiff for the step, or
+        /// its rate is not a number).
+        needed: Option<u32>,
+        /// Which parameters make the mode this stiff, with their values, and which way to move
+        /// them.
+        remedy: String,
     },
+}
+
+/// What the message of [`PlantBuildError::Unstable`] advises.
+fn unstable_advice(needed: Option<u32>, remedy: &str) -> String {
+    match needed {
+        Some(n) => format!("use at least {n} sub-steps, or: {remedy}"),
+        None => format!(
+            "no number of sub-steps up to the limit of {MAX_SUB_STEPS} makes it stable at this \
+             step: {remedy}; or take a smaller step"
+        ),
+    }
 }
 
 /// Why a step failed.
@@ -224,9 +242,9 @@ impl Plant {
                 config.step
             )));
         }
-        if config.sub_steps == 0 || config.sub_steps > 1000 {
+        if config.sub_steps == 0 || config.sub_steps > MAX_SUB_STEPS {
             return Err(PlantBuildError::InvalidStep(format!(
-                "sub-steps must be 1 to 1000, got {}",
+                "sub-steps must be 1 to {MAX_SUB_STEPS}, got {}",
                 config.sub_steps
             )));
         }
@@ -489,8 +507,52 @@ fn advance<M: VehicleModel<N>, const N: usize>(
     r
 }
 
+/// `v` to six significant digits, for the values a message quotes (not for the value it refuses,
+/// which [`crate::params::shown`] writes exactly).
+fn approx(v: f64) -> String {
+    fn trim(s: &str) -> &str {
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.')
+        } else {
+            s
+        }
+    }
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let exponent = v.abs().log10().floor() as i32;
+    if !(-3..5).contains(&exponent) {
+        let s = format!("{v:.5e}");
+        let (mantissa, exponent) = s.split_once('e').unwrap_or((&s, "0"));
+        return format!("{}e{exponent}", trim(mantissa));
+    }
+    let decimals = (5 - exponent).max(0) as usize;
+    trim(&format!("{v:.decimals$}")).to_string()
+}
+
+/// The largest |λ| of m ẍ + c ẋ + k x = 0: ω = √(k/m) when it is underdamped, else the fast
+/// real root c/(2m) + √((c/(2m))² − ω²) \[1/s\].
+fn oscillator_rate(k: f64, c: f64, m: f64) -> f64 {
+    let w = (k / m).sqrt();
+    let half = 0.5 * c / m;
+    if half <= w {
+        w
+    } else {
+        half + (half * half - w * w).sqrt()
+    }
+}
+
+/// A stiff mode of a model: its name, its rate λ \[1/s\], and the parameters that set it.
+struct Mode {
+    name: &'static str,
+    rate: f64,
+    remedy: String,
+}
+
 /// Refuses sub-steps for which RK4 is unstable on the model's stiffest modes (SPEC section 4:
-/// dt R² C_x/(I_w v_min) < 2.78 for the slip dynamics near standstill).
+/// dt R² C_x/(I_w v_min) < 2.78 for the slip dynamics near standstill). It only refuses: it
+/// changes nothing a plant it accepts computes. Each refusal quotes the mode's rate as the
+/// parameters give it, with their values, so that the one out of place shows.
 fn check_stability(p: &VehicleParams, c: &PlantConfig, h: f64) -> Result<(), PlantBuildError> {
     let max_static = p.static_loads().iter().fold(0.0_f64, |a, &b| a.max(b));
     // Braking or cornering moves load onto a wheel: check at 1.25 times the largest static load.
@@ -498,92 +560,252 @@ fn check_stability(p: &VehicleParams, c: &PlantConfig, h: f64) -> Result<(), Pla
     let r = p.geometry.wheel_radius;
     let iw = p.inertia.wheel;
     let mf = MagicFormula::new(&p.tire);
-    let (kx, ky) = match (c.model, c.tire_model) {
-        (ModelKind::FourteenDof, TireModel::MagicFormula) => (
+    let magic = c.model == ModelKind::FourteenDof && c.tire_model == TireModel::MagicFormula;
+    let (kx, ky) = if magic {
+        (
             mf.longitudinal_curve(load).slope(),
             mf.lateral_curve(load).slope(),
-        ),
-        _ => (
+        )
+    } else {
+        (
             p.tire.linear.longitudinal * load,
             p.tire
                 .linear
                 .front_cornering
                 .max(p.tire.linear.rear_cornering)
                 * load,
-        ),
+        )
     };
+    let (kx_from, ky_from) = if magic {
+        (
+            "tire.longitudinal.b3, b4, b5",
+            "tire.lateral.pky1, pky2, pcy1",
+        )
+    } else {
+        (
+            "tire.linear.longitudinal",
+            "tire.linear.front_cornering, rear_cornering",
+        )
+    };
+    let at_load = format!("{} N", approx(load));
     let low = &p.low_speed;
     let a = p.geometry.a().max(p.b());
-    let ku = p
-        .suspension
-        .front_tire_stiffness
-        .max(p.suspension.rear_tire_stiffness);
-    let ks = p.suspension.front_spring.max(p.suspension.rear_spring);
+    let s = &p.suspension;
+    let ku = s.front_tire_stiffness.max(s.rear_tire_stiffness);
+    let ks = s.front_spring.max(s.rear_spring);
+    let cs = s.front_damper.max(s.rear_damper);
+    // The wheel's spin: λ = R² K_x/(I_w v) + T_b/(I_w ω_ε).
+    let wheel_spin = |slip: f64, brake: f64, speed: (&str, f64)| {
+        let (speed_name, v) = speed;
+        let brake_part = if brake > 0.0 {
+            format!(
+                " + T_b/(I_w ω_ε) = {} (low_speed.max_brake_torque = {} N m, \
+                 low_speed.wheel_speed = {} rad/s)",
+                approx(brake),
+                approx(low.max_brake_torque),
+                approx(low.wheel_speed)
+            )
+        } else {
+            String::new()
+        };
+        let lower = if brake > slip {
+            "low_speed.max_brake_torque, or raise low_speed.wheel_speed"
+        } else {
+            "the slip stiffness"
+        };
+        format!(
+            "λ = R² K_x/(I_w v) = {} (K_x = {} N at {at_load} from {kx_from}, \
+             geometry.wheel_radius = {} m, {speed_name} = {} m/s){brake_part}, with \
+             inertia.wheel = {} kg m²: raise inertia.wheel or {speed_name}, or lower {lower}",
+            approx(slip),
+            approx(kx),
+            approx(r),
+            approx(v),
+            approx(iw)
+        )
+    };
     // An undamped oscillator is stable for h ω < 2.83; the real-axis margin is stricter.
-    let wheel_hop = (
-        "wheel hop",
-        ((ku + ks) / p.mass.unsprung).sqrt(),
-        "the unsprung mass or lower the tire stiffness",
-    );
-    let lateral = |speed: f64, mass: f64| 4.0 * ky / speed * (1.0 / mass + a * a / p.inertia.yaw);
+    let wheel_hop = Mode {
+        name: "wheel hop",
+        rate: oscillator_rate(ku + ks, cs, p.mass.unsprung),
+        remedy: format!(
+            "mass.unsprung = {} kg on a tire of {} N/m, a spring of {} N/m and a damper of {} N \
+             s/m (the stiffer axle's): raise mass.unsprung, or lower the suspension's tire \
+             stiffness, spring or damper",
+            approx(p.mass.unsprung),
+            approx(ku),
+            approx(ks),
+            approx(cs)
+        ),
+    };
+    // The body on its springs and dampers (the wheels held): heave, pitch and roll.
+    let body = |name: &'static str, inertia: (&str, f64, &str), arm2: [f64; 2]| {
+        let k = 2.0 * (s.front_spring * arm2[0] + s.rear_spring * arm2[1]);
+        let d = 2.0 * (s.front_damper * arm2[0] + s.rear_damper * arm2[1]);
+        let (field, value, unit) = inertia;
+        let by = if 0.5 * d / value > (k / value).sqrt() {
+            "dampers"
+        } else {
+            "springs"
+        };
+        Mode {
+            name,
+            rate: oscillator_rate(k, d, value),
+            remedy: format!(
+                "{field} = {} {unit} on the suspension's {by} (springs {} and {} N/m, dampers \
+                 {} and {} N s/m): raise {field}, or lower the suspension's {by}",
+                approx(value),
+                approx(s.front_spring),
+                approx(s.rear_spring),
+                approx(s.front_damper),
+                approx(s.rear_damper)
+            ),
+        }
+    };
+    let (fa, rb, half_track) = (p.geometry.a(), p.b(), 0.5 * p.geometry.track);
+    let body_modes = || {
+        [
+            body(
+                "body heave",
+                ("mass.sprung", p.mass.sprung, "kg"),
+                [1.0, 1.0],
+            ),
+            body(
+                "body pitch",
+                ("inertia.pitch", p.inertia.pitch, "kg m²"),
+                [fa * fa, rb * rb],
+            ),
+            body(
+                "body roll",
+                ("inertia.roll", p.inertia.roll, "kg m²"),
+                [half_track * half_track, half_track * half_track],
+            ),
+        ]
+    };
+    // The lateral and yaw dynamics: λ = 4 K_y/v (1/m + a²/I_z).
+    let lateral = |name: &'static str, speed: (&str, f64), mass: (&str, f64)| {
+        let ((speed_name, v), (mass_name, m)) = (speed, mass);
+        let rate = 4.0 * ky / v * (1.0 / m + a * a / p.inertia.yaw);
+        let raise = if 1.0 / m >= a * a / p.inertia.yaw {
+            mass_name
+        } else {
+            "inertia.yaw"
+        };
+        Mode {
+            name,
+            rate,
+            remedy: format!(
+                "λ = 4 K_y/v (1/m + a²/I_z) with K_y = {} N/rad at {at_load} from {ky_from}, v = \
+                 {speed_name} = {} m/s, m = {mass_name} = {} kg, a = {} m (the longer of a and \
+                 b) and inertia.yaw = {} kg m²: raise {speed_name} or {raise}, or lower the \
+                 cornering stiffness",
+                approx(ky),
+                approx(v),
+                approx(m),
+                approx(a),
+                approx(p.inertia.yaw)
+            ),
+        }
+    };
     // The linear models' slips divide by V_0 where the nonlinear ones divide by their floors.
     let v0 = c
         .linearization_speed
         .unwrap_or(c.initial_speed)
         .abs()
         .max(1e-3);
-    let modes: Vec<(&'static str, f64, &'static str)> = match c.model {
-        ModelKind::FourteenDof => vec![
-            (
-                "wheel slip and brake dynamics at standstill",
-                r * r * kx / (iw * low.slip_speed) + low.max_brake_torque / (iw * low.wheel_speed),
-                "low_speed.slip_speed or low_speed.wheel_speed, or lower low_speed.max_brake_torque",
-            ),
-            (
-                "lateral tire dynamics at standstill",
-                lateral(low.slip_angle_speed, p.total_mass()),
-                "low_speed.slip_angle_speed",
-            ),
-            wheel_hop,
-        ],
-        ModelKind::ThreeDof => vec![(
+    let total = ("mass.sprung + 4 mass.unsprung", p.total_mass());
+    let mut modes: Vec<Mode> = match c.model {
+        ModelKind::FourteenDof => {
+            let slip = r * r * kx / (iw * low.slip_speed);
+            let brake = low.max_brake_torque / (iw * low.wheel_speed);
+            vec![
+                Mode {
+                    name: "wheel slip and brake dynamics at standstill",
+                    rate: slip + brake,
+                    remedy: wheel_spin(slip, brake, ("low_speed.slip_speed", low.slip_speed)),
+                },
+                lateral(
+                    "lateral tire dynamics at standstill",
+                    ("low_speed.slip_angle_speed", low.slip_angle_speed),
+                    total,
+                ),
+                wheel_hop,
+            ]
+        }
+        ModelKind::ThreeDof => vec![lateral(
             "lateral tire dynamics at standstill",
-            lateral(low.slip_angle_speed, p.mass.sprung),
-            "low_speed.slip_angle_speed",
+            ("low_speed.slip_angle_speed", low.slip_angle_speed),
+            ("mass.sprung", p.mass.sprung),
         )],
-        ModelKind::LinearFourteenDof => vec![
-            (
-                "linear wheel slip dynamics, R² C_λ N/(I_w V_0)",
-                r * r * kx / (iw * v0),
-                "the linearization speed",
-            ),
-            (
-                "linear lateral dynamics",
-                lateral(v0, p.total_mass()),
-                "the linearization speed",
-            ),
-            wheel_hop,
-        ],
-        ModelKind::LinearThreeDof => vec![(
+        ModelKind::LinearFourteenDof => {
+            let slip = r * r * kx / (iw * v0);
+            vec![
+                Mode {
+                    name: "linear wheel slip dynamics, R² C_λ N/(I_w V_0)",
+                    rate: slip,
+                    remedy: wheel_spin(slip, 0.0, ("the linearization speed", v0)),
+                },
+                lateral(
+                    "linear lateral dynamics",
+                    ("the linearization speed", v0),
+                    total,
+                ),
+                wheel_hop,
+            ]
+        }
+        ModelKind::LinearThreeDof => vec![lateral(
             "linear lateral dynamics",
-            lateral(v0, p.mass.sprung),
-            "the linearization speed",
+            ("the linearization speed", v0),
+            ("mass.sprung", p.mass.sprung),
         )],
     };
-    for (mode, rate, remedy) in modes {
-        let product = h * rate;
-        if product > RK4_REAL_LIMIT {
-            let needed = (c.step * rate / RK4_REAL_LIMIT).ceil() as u32;
+    if matches!(
+        c.model,
+        ModelKind::FourteenDof | ModelKind::LinearFourteenDof
+    ) {
+        modes.extend(body_modes());
+    }
+    for mode in modes {
+        let product = h * mode.rate;
+        // A rate that is not a number is refused too.
+        if product.is_nan() || product > RK4_REAL_LIMIT {
+            let needed = (c.step * mode.rate / RK4_REAL_LIMIT).ceil();
             return Err(PlantBuildError::Unstable {
                 sub_step_s: h,
-                mode,
-                rate,
+                mode: mode.name,
+                rate: mode.rate,
                 product,
                 limit: RK4_REAL_LIMIT,
-                needed,
-                remedy,
+                needed: (needed <= f64::from(MAX_SUB_STEPS)).then_some(needed as u32),
+                remedy: mode.remedy,
             });
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{approx, oscillator_rate};
+
+    #[test]
+    fn quoted_values_have_six_significant_digits() {
+        assert_eq!(approx(3.9459999999999997), "3.946");
+        assert_eq!(approx(2.7), "2.7");
+        assert_eq!(approx(21000.0), "21000");
+        assert_eq!(approx(1e10), "1e10");
+        assert_eq!(approx(2.5e6), "2.5e6");
+        assert_eq!(approx(1e-5), "1e-5");
+        assert_eq!(approx(-0.001234567), "-0.00123457");
+        assert_eq!(approx(0.0), "0");
+    }
+
+    #[test]
+    fn the_oscillator_rate_is_the_largest_root() {
+        // Underdamped: |λ| = ω.
+        assert_eq!(oscillator_rate(100.0, 1.0, 1.0), 10.0);
+        // Overdamped: λ² + 100 λ + 100 = 0 has its fast root at −50 − √2400.
+        let fast = 50.0 + 2400f64.sqrt();
+        assert!((oscillator_rate(100.0, 100.0, 1.0) - fast).abs() < 1e-12);
+    }
 }

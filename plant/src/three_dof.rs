@@ -29,6 +29,25 @@ use crate::signals::{TireState, WHEELS};
 /// Fixed-point iterations of the load-transfer loop.
 const LOAD_ITERATIONS: usize = 3;
 
+/// `v` clipped to [−cap, cap]: `v.clamp(-cap, cap)` for a cap ≥ 0, bit for bit, but a NaN cap
+/// (an infinite friction times a zero grip) gives NaN instead of a panic, so the integrator
+/// reports the state that turns non-finite.
+#[inline]
+fn saturate(v: f64, cap: f64) -> f64 {
+    if cap.is_nan() {
+        return f64::NAN;
+    }
+    // The comparisons of `f64::clamp`, in its order, without its assertion that min ≤ max.
+    let mut x = v;
+    if x < -cap {
+        x = -cap;
+    }
+    if x > cap {
+        x = cap;
+    }
+    x
+}
+
 /// Names of the 3-DOF states.
 pub const STATE_NAMES: [&str; 6] = ["x", "y", "yaw", "vx", "vy", "yaw_rate"];
 
@@ -125,9 +144,9 @@ impl VehicleModel<6> for ThreeDof {
             for i in 0..WHEELS {
                 let cap = mu * n[i];
                 let cap_x = cap * self.grip[i][0];
-                fx[i] = fx_cmd[i].clamp(-cap_x, cap_x);
-                fy[i] = (p.tire.linear.cornering(i) * alpha[i] * n[i]).clamp(-cap, cap)
-                    * self.grip[i][1];
+                fx[i] = saturate(fx_cmd[i], cap_x);
+                fy[i] =
+                    saturate(p.tire.linear.cornering(i) * alpha[i] * n[i], cap) * self.grip[i][1];
                 let (c, s) = (u.cos_steer[i], u.sin_steer[i]);
                 let bx = fx[i] * c - fy[i] * s;
                 let by = fx[i] * s + fy[i] * c;
@@ -155,5 +174,39 @@ impl VehicleModel<6> for ThreeDof {
         tires.ax = ax;
         tires.ay = ay;
         tires.yaw_acceleration = dx[5];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::saturate;
+
+    #[test]
+    fn saturate_is_clamp_bit_for_bit_and_tolerates_a_nan_cap() {
+        let values = [
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            2.5,
+            -2.5,
+            1e-300,
+            -1e300,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ];
+        for cap in [0.0, -0.0, 1.0, 2.5, 1e300, f64::INFINITY] {
+            for v in values {
+                assert_eq!(
+                    saturate(v, cap).to_bits(),
+                    v.clamp(-cap, cap).to_bits(),
+                    "{v} within ±{cap}"
+                );
+            }
+        }
+        for v in values {
+            assert!(saturate(v, f64::NAN).is_nan());
+        }
     }
 }

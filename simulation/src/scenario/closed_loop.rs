@@ -58,6 +58,10 @@ pub fn chapter(model: ModelKind) -> Chapter {
     }
 }
 
+/// An obstacle's coordinates: within 1000 km of the start (the thesis' box is 80 m ahead; at the
+/// plant's top speed of 100 m/s a run takes almost three hours to get that far).
+const OBSTACLE_COORDINATE: super::Range = (-1e6, 1e6, "m");
+
 /// Validates an obstacle.
 pub(crate) fn obstacle(o: Option<Obstacle>) -> Result<Option<Obstacle>, FieldError> {
     let Some(o) = o else { return Ok(None) };
@@ -67,12 +71,7 @@ pub(crate) fn obstacle(o: Option<Obstacle>) -> Result<Option<Obstacle>, FieldErr
         ("y_min", o.y_min),
         ("y_max", o.y_max),
     ] {
-        if !v.is_finite() {
-            return Err((
-                format!("obstacle.{k}"),
-                format!("must be a finite number, got {v}"),
-            ));
-        }
+        super::in_range(&format!("obstacle.{k}"), v, OBSTACLE_COORDINATE)?;
     }
     if o.x_min >= o.x_max {
         return Err((

@@ -57,6 +57,8 @@ use controller::{ControllerKind, DriverRequest};
 use delay::DelayTable;
 use events::EventTable;
 use field::{FieldError, invalid};
+use plant::params::{read_input_file, shown};
+use plant::plant::MAX_SUB_STEPS;
 use plant::{ModelKind, ParamsError, PlantConfig, TireModel, VehicleParams};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -240,6 +242,23 @@ struct Checked {
     profiles: Profiles,
 }
 
+/// The plausible range of a scenario's number: inclusive bounds and the unit, for messages.
+pub(crate) type Range = (f64, f64, &'static str);
+
+/// The initial speed: the plant's ±100 m/s (360 km/h, beyond which no tire data holds).
+const INITIAL_SPEED: Range = (-100.0, 100.0, "m/s");
+/// V_0 of the linear models: from 1 m/s (their slips divide by it) to the plant's 100 m/s.
+const LINEARIZATION_SPEED: Range = (1.0, 100.0, "m/s");
+/// The longest plant step \[s\]: the plant's own limit.
+pub const MAX_STEP: f64 = 0.1;
+/// A pedal segment's total drive torque at the wheels: a car's 2e3-5e3 N m, a truck's 1e5.
+const DRIVE_TORQUE: Range = (-1e6, 1e6, "N m");
+
+/// `v` within `range`, else the error naming `field` and the range.
+pub(crate) fn in_range(field: &str, v: f64, (min, max, unit): Range) -> Result<f64, FieldError> {
+    plant::params::in_range(field, v, min, max, unit)
+}
+
 fn positive(field: &str, v: f64) -> Result<f64, FieldError> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
@@ -281,10 +300,11 @@ fn is_linear(model: ModelKind) -> bool {
 }
 
 impl Scenario {
-    /// Reads, validates and resolves a scenario file, and loads its vehicle.
+    /// Reads, validates and resolves a scenario file, and loads its vehicle (each file at most
+    /// [`plant::params::MAX_INPUT_FILE_BYTES`]).
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
+        let text = read_input_file(path).map_err(|source| ScenarioError::Io {
             file: path.display().to_string(),
             source,
         })?;
@@ -306,16 +326,19 @@ impl Scenario {
         };
         let base = file.parent().unwrap_or(Path::new(""));
         let vehicle_file = base.join(&raw.vehicle);
-        let events = events::events(&raw.event, raw.duration.abs()).map_err(invalid)?;
+        // The scenario's own fields first: the events, the delays and the controller's period
+        // are checked against the duration and the step, which must be valid to do so (a NaN
+        // duration is `duration`, not the first event that is "not within the run").
+        let checked = Self::check_fields(&raw).map_err(invalid)?;
+        let events = events::events(&raw.event, checked.duration).map_err(invalid)?;
         let obstacle = closed_loop::obstacle(raw.obstacle).map_err(invalid)?;
-        let delay = delay::delay(raw.delay.as_ref(), raw.step).map_err(invalid)?;
+        let delay = delay::delay(raw.delay.as_ref(), checked.step).map_err(invalid)?;
         let (controller, controller_file, loaded) = closed_loop::controller(
             base,
             raw.controller.as_deref(),
             raw.controller_file.as_deref(),
         )
         .map_err(invalid)?;
-        let checked = Self::check_fields(raw).map_err(invalid)?;
 
         let vehicle = match VehicleParams::from_file(&vehicle_file) {
             Ok(v) => v,
@@ -430,7 +453,7 @@ impl Scenario {
     }
 
     /// Checks every field that does not need the vehicle.
-    fn check_fields(raw: ScenarioFile) -> Result<Checked, FieldError> {
+    fn check_fields(raw: &ScenarioFile) -> Result<Checked, FieldError> {
         if raw.name.trim().is_empty() {
             return Err(invalid("name", "must not be empty"));
         }
@@ -440,12 +463,21 @@ impl Scenario {
                 "must name a vehicle file, e.g. \"../vehicles/thesis.toml\"",
             ));
         }
-        let initial_speed = finite("initial_speed", raw.initial_speed)?;
+        let initial_speed = in_range("initial_speed", raw.initial_speed, INITIAL_SPEED)?;
         let duration = positive("duration", raw.duration)?;
         let step = positive("step", raw.step)?;
+        if step > MAX_STEP {
+            return Err(invalid(
+                "step",
+                format!("must be at most {MAX_STEP} s, got {}", shown(step)),
+            ));
+        }
         let sub_steps = raw.sub_steps.unwrap_or(1);
-        if sub_steps == 0 {
-            return Err(invalid("sub_steps", "must be at least 1, got 0"));
+        if !(1..=MAX_SUB_STEPS).contains(&sub_steps) {
+            return Err(invalid(
+                "sub_steps",
+                format!("must be from 1 to {MAX_SUB_STEPS}, got {sub_steps}"),
+            ));
         }
         let record_every = raw.record_every.unwrap_or(1);
         if record_every == 0 {
@@ -498,7 +530,9 @@ impl Scenario {
         };
         let linearization_speed = match raw.linearization_speed {
             None => None,
-            Some(v) if is_linear(raw.model) => Some(positive("linearization_speed", v)?),
+            Some(v) if is_linear(raw.model) => {
+                Some(in_range("linearization_speed", v, LINEARIZATION_SPEED)?)
+            }
             Some(_) => {
                 return Err(invalid(
                     "linearization_speed",
@@ -511,9 +545,9 @@ impl Scenario {
             }
         };
 
-        let steering = match raw.steering {
+        let steering = match &raw.steering {
             None => Steering::None,
-            Some(t) => steering(&t)?,
+            Some(t) => steering(t)?,
         };
         let mut segments = Vec::with_capacity(raw.pedal.len());
         for (i, p) in raw.pedal.iter().enumerate() {
@@ -521,7 +555,7 @@ impl Scenario {
         }
 
         Ok(Checked {
-            name: raw.name,
+            name: raw.name.clone(),
             model: raw.model,
             tire_model,
             initial_speed,
@@ -709,7 +743,7 @@ fn pedal_segment(i: usize, p: &PedalTable) -> Result<PedalSegment, FieldError> {
         }
     };
     let brake_torque = non_negative(&field("brake_torque"), p.brake_torque)?;
-    let drive_torque = finite(&field("drive_torque"), p.drive_torque)?;
+    let drive_torque = in_range(&field("drive_torque"), p.drive_torque, DRIVE_TORQUE)?;
     Ok(PedalSegment {
         start,
         end,
