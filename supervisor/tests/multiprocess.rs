@@ -540,3 +540,33 @@ fn a_child_that_dies_during_start_up_is_named_at_once_and_the_outputs_say_so() {
     let trace = std::fs::read_to_string(out.join("trace.csv")).unwrap();
     assert_eq!(trace.lines().count(), 2, "the header and the initial state");
 }
+
+#[test]
+fn a_supervisor_stopped_for_longer_than_its_timeouts_does_not_call_its_peers_hung() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = scenario(dir.path(), "14dof_20ms", 60.0);
+    let reference = dir.path().join("reference");
+    let o = run(&s, &reference, &["--in-process"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // With a 1 s peer timeout the supervisor waits 3 s for the plant's records; stopped (as by
+    // Ctrl-Z) for 4 s in the middle of the run, mostly inside that wait (it drains faster than
+    // the plant steps), it resumes to the records waiting in its queue and goes on.
+    let out = dir.path().join("stopped");
+    let child = command(&s, &out, &["--peer-timeout", "1"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    while child_pid(child.id(), "plant-process").is_none() {
+        assert!(start.elapsed() < Duration::from_secs(20), "no plant");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    std::thread::sleep(Duration::from_millis(200));
+    signal(child.id(), "-STOP");
+    std::thread::sleep(Duration::from_secs(4));
+    signal(child.id(), "-CONT");
+    let (o, _) = wait_exit(child, Duration::from_secs(120));
+    assert!(o.status.success(), "{}", stderr(&o));
+    same_files(&reference, &out);
+}
