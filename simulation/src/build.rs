@@ -39,7 +39,9 @@ pub enum BuildError {
 /// Which scenario fields a plant build error is about.
 fn build_fields(e: &PlantBuildError) -> &'static str {
     match e {
-        PlantBuildError::InvalidStep(_) | PlantBuildError::Unstable { .. } => "`step`, `sub_steps`",
+        PlantBuildError::InvalidStep(_) => "`step`, `sub_steps`",
+        // The plant's message names the vehicle parameter that sets the unstable mode.
+        PlantBuildError::Unstable { .. } => "`step`, `sub_steps`, or the vehicle's",
         PlantBuildError::InvalidSpeed(_) => "`initial_speed`, `linearization_speed`",
     }
 }
