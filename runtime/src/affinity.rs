@@ -45,7 +45,8 @@ impl std::fmt::Debug for Pin {
 /// The cores this thread may run on now.
 pub fn allowed_cores() -> Vec<usize> {
     let size = std::mem::size_of::<libc::cpu_set_t>();
-    // SAFETY: as in `pin_to`: a zeroed set filled by the kernel, read with indices below its size.
+    // SAFETY: cpu_set_t is plain data; zeroed is the empty set, filled by the kernel for this
+    // thread (pid 0) and read with indices below its size.
     unsafe {
         let mut set: libc::cpu_set_t = std::mem::zeroed();
         if libc::sched_getaffinity(0, size, &mut set) != 0 {
@@ -66,7 +67,9 @@ pub fn pin_to_cores(cpus: &[usize]) -> Result<Pin, PinError> {
         cpu,
         source: std::io::Error::last_os_error(),
     };
-    // SAFETY: as in `pin_to`.
+    // SAFETY: cpu_set_t is plain data; zeroed is the empty set. The calls read and write only
+    // the sets passed with their own size, for this thread (pid 0); CPU_SET is given indices
+    // below the set's size.
     unsafe {
         let mut previous: libc::cpu_set_t = std::mem::zeroed();
         if libc::sched_getaffinity(0, size, &mut previous) != 0 {
@@ -96,42 +99,23 @@ pub fn pin_to_cores(cpus: &[usize]) -> Result<Pin, PinError> {
 /// Pins this process (and the children it starts from now on) to `cpu`, one of the cores it
 /// may run on now.
 pub fn pin_to(cpu: usize) -> Result<Pin, PinError> {
-    let size = std::mem::size_of::<libc::cpu_set_t>();
-    let max = 8 * size;
-    let refused = |cpu| PinError::Refused {
-        cpu,
-        source: std::io::Error::last_os_error(),
-    };
-    // SAFETY: cpu_set_t is plain data; zeroed is the empty set. The calls read and write only
-    // the set passed with its own size, for this process (pid 0); CPU_SET and CPU_ISSET are
-    // given indices below the set's size.
-    unsafe {
-        let mut previous: libc::cpu_set_t = std::mem::zeroed();
-        if libc::sched_getaffinity(0, size, &mut previous) != 0 {
-            return Err(refused(cpu));
-        }
-        if cpu >= max || !libc::CPU_ISSET(cpu, &previous) {
-            let allowed: Vec<String> = (0..max)
-                .filter(|&c| libc::CPU_ISSET(c, &previous))
+    let allowed = allowed_cores();
+    if !allowed.contains(&cpu) {
+        return Err(PinError::NoSuchCore {
+            cpu,
+            allowed: allowed
+                .iter()
                 .map(|c| c.to_string())
-                .collect();
-            return Err(PinError::NoSuchCore {
-                cpu,
-                allowed: allowed.join(", "),
-            });
-        }
-        let mut one: libc::cpu_set_t = std::mem::zeroed();
-        libc::CPU_SET(cpu, &mut one);
-        if libc::sched_setaffinity(0, size, &one) != 0 {
-            return Err(refused(cpu));
-        }
-        Ok(Pin { previous })
+                .collect::<Vec<_>>()
+                .join(", "),
+        });
     }
+    pin_to_cores(&[cpu])
 }
 
 impl Drop for Pin {
     fn drop(&mut self) {
-        // SAFETY: as in `pin_to`; restoring a set the kernel gave us.
+        // SAFETY: as in `pin_to_cores`; restoring a set the kernel gave us.
         unsafe {
             libc::sched_setaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), &self.previous);
         }

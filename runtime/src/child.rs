@@ -39,21 +39,9 @@ impl ChildProcess {
         args: &[String],
         stdout: Stdio,
     ) -> Result<Self, SpawnError> {
-        Command::new(program)
-            .args(args)
-            .stdin(Stdio::null())
-            .stdout(stdout)
-            .spawn()
-            .map(|child| Self {
-                what: what.to_string(),
-                child,
-                reaped: None,
-            })
-            .map_err(|source| SpawnError {
-                what: what.to_string(),
-                program: program.to_path_buf(),
-                source,
-            })
+        let mut c = Command::new(program);
+        c.args(args).stdin(Stdio::null()).stdout(stdout);
+        Self::start(what, program, c)
     }
 
     /// Starts `program` with all of stdin, stdout and stderr closed (a benchmark's monitor).
@@ -63,6 +51,10 @@ impl ChildProcess {
             .stdin(Stdio::null())
             .stdout(Stdio::null())
             .stderr(Stdio::null());
+        Self::start(what, program, c)
+    }
+
+    fn start(what: &str, program: &Path, mut c: Command) -> Result<Self, SpawnError> {
         c.spawn()
             .map(|child| Self {
                 what: what.to_string(),

@@ -8,7 +8,7 @@
 //! granted one is used up (the supervisor has not recorded far enough, is paused, or paces the
 //! run). The supervisor's recording runs beside the plant, not between its steps.
 
-use crate::channel::{self, Receiver, Sender, Wait};
+use crate::channel::{self, Receiver, Sender, Svc, Wait};
 use crate::child_side::{ChildError, ChildOptions, FOREVER, connect, receive_run};
 use crate::handshake::{RunReceiver, announce};
 use crate::liveness::Peer;
@@ -87,8 +87,6 @@ impl Grants {
         }
     }
 }
-
-use crate::channel::Svc;
 
 /// Runs the plant process until the supervisor says stop, or a peer is gone.
 pub fn plant_main(o: &ChildOptions) -> Result<(), ChildError> {
