@@ -27,12 +27,15 @@ pub struct ChildOptions {
     pub wait: WaitStrategy,
     /// How long to wait for a peer's answer before calling it hung.
     pub timeout: Duration,
+    /// A real-time run at this rate (simulated seconds per wall second), `None` in the
+    /// lock-step ([`simulation::realtime`]).
+    pub realtime: Option<f64>,
 }
 
 impl ChildOptions {
     /// The command line that starts `role`'s process with these options (after the program).
     pub fn args(&self, role: Role) -> Vec<String> {
-        vec![
+        let mut args = vec![
             format!("{}-process", role.name()),
             "--prefix".into(),
             self.prefix.clone(),
@@ -40,7 +43,15 @@ impl ChildOptions {
             self.wait.name(),
             "--timeout-ms".into(),
             self.timeout.as_millis().to_string(),
-        ]
+        ];
+        if let Some(rate) = self.realtime {
+            // Shortest text that reads back to the same f64: the child keeps the same rate.
+            args.extend([
+                "--realtime".into(),
+                ryu::Buffer::new().format(rate).to_string(),
+            ]);
+        }
+        args
     }
 }
 

@@ -34,14 +34,22 @@ pub fn controller_main(o: &ChildOptions) -> Result<(), ChildError> {
     let mut control = simulation::build::controller(&scenario)?;
     let mut jitter = ControllerJitter::from_env();
     let wait = Wait::uninterrupted(o.wait);
+    let mut sequence = 0u64;
     loop {
         // The controller waits as long as the run lasts: the plant's liveness, not a timeout,
         // ends its wait (a long simulation step or a paused run is not a fault).
-        let m = match measurements.receive(&node, &wait, Role::Plant, &[plant], FOREVER) {
+        let mut m = match measurements.receive(&node, &wait, Role::Plant, &[plant], FOREVER) {
             Ok(m) => m,
             Err(RecvError::PeerGone { .. }) => return Err(ChildError::PlantGone),
             Err(e) => return Err(e.into()),
         };
+        // In real time the controller computes on the newest measurement it has: older ones
+        // are stale (the plant has stepped on), and a stop is the newest of all.
+        if o.realtime.is_some() {
+            while let Some(newer) = measurements.try_receive()? {
+                m = newer;
+            }
+        }
         match Kind::from_wire(m.kind) {
             Some(Kind::Step) => {}
             Some(Kind::Stop) => return Ok(()),
@@ -64,6 +72,8 @@ pub fn controller_main(o: &ChildOptions) -> Result<(), ChildError> {
             input,
             telemetry,
             compute_ns,
+            sequence,
         })?;
+        sequence += 1;
     }
 }

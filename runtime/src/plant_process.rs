@@ -18,8 +18,9 @@ use controller::Telemetry;
 use iceoryx2::node::Node;
 use plant::PlantInput;
 use simulation::plant_side::{PlantSide, PlantStepError};
+use simulation::realtime::{Arrivals, StepTiming};
 use simulation::schedule::Schedule;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 /// Records sent between two wake-ups of the supervisor: a batch of about 0.1 ms of stepping, so
 /// the supervisor on its own core never waits long for what has been sent.
@@ -132,6 +133,19 @@ pub fn plant_main(o: &ChildOptions) -> Result<(), ChildError> {
             ..MeasurementSample::default()
         })
     };
+    if let Some(rate) = o.realtime {
+        let ports = Ports {
+            node: &node,
+            records: &records,
+            measurement: &measurement,
+            commands: &commands,
+            supervisor,
+            controller,
+            wait: &wait,
+            timeout: o.timeout,
+        };
+        return realtime(&ports, &mut grants, &scenario, &mut plant, rate);
+    }
     let mut schedule = Schedule::new(&scenario);
     let mut record = RecordSample::default();
     loop {
@@ -176,6 +190,10 @@ pub fn plant_main(o: &ChildOptions) -> Result<(), ChildError> {
         record.set_request(&request);
         record.telemetry = plant.telemetry();
         record.handoff_ns = handoff_ns;
+        // Replaying a real-time run's timing: what it decided at this step, as that run recorded.
+        if let Some(t) = plant.timing() {
+            record.set_timing(2, &t, false);
+        }
         record.truth = plant.truth();
         match stepped {
             Ok(()) => {
@@ -205,6 +223,198 @@ pub fn plant_main(o: &ChildOptions) -> Result<(), ChildError> {
                 record.set_message(&e.to_string());
                 let _ = records.send(record);
                 return Err(e);
+            }
+        }
+    }
+}
+
+/// The ports and peers of the plant's real-time loop.
+struct Ports<'a> {
+    node: &'a Node<Svc>,
+    records: &'a Sender<RecordSample>,
+    measurement: &'a Sender<MeasurementSample>,
+    commands: &'a Receiver<CommandSample>,
+    supervisor: Peer,
+    controller: Peer,
+    wait: &'a Wait,
+    timeout: Duration,
+}
+
+/// Waits until `t` on the wall clock: sleeps while more than 300 µs are left (the kernel's
+/// timer slack is about 50 µs), then yields the core (to the controller, on the pair's core)
+/// until it is time.
+fn wait_until(t: Instant) {
+    loop {
+        let now = Instant::now();
+        if now >= t {
+            return;
+        }
+        let left = t - now;
+        if left > Duration::from_micros(300) {
+            std::thread::sleep(left - Duration::from_micros(200));
+        } else {
+            std::thread::yield_now();
+        }
+    }
+}
+
+/// The real-time loop (`--realtime <rate>`, [`simulation::realtime`]): step k's wall budget is
+/// [w_k, w_k+1), w_k = t_k / rate after the start; the plant sends the measurement at w_k, takes
+/// the newest command that has arrived at w_k+1 and steps with it; it never waits for the
+/// controller. A step that starts after its own deadline is an overrun (the plant then runs
+/// behind the clock, every step, until it has caught up). Waiting for the supervisor's window
+/// (a pause, a recording that fell behind) stops the clock: the schedule moves by the wait.
+fn realtime(
+    p: &Ports<'_>,
+    grants: &mut Grants,
+    scenario: &simulation::scenario::Scenario,
+    plant: &mut PlantSide,
+    rate: f64,
+) -> Result<(), ChildError> {
+    let stop_controller = || {
+        p.measurement.send(MeasurementSample {
+            kind: Kind::Stop.to_wire(),
+            ..MeasurementSample::default()
+        })
+    };
+    let ratio = scenario.control_ratio().max(1);
+    let wall = |k: u64| Duration::from_secs_f64(k as f64 * scenario.step / rate);
+    let mut schedule = Schedule::new(scenario);
+    let mut record = RecordSample::default();
+    let mut origin: Option<Instant> = None;
+    let mut sequence = 0u64;
+    let mut next_check = Instant::now() + crate::channel::LIVENESS_PERIOD;
+    // When the oldest measurement still unanswered was sent: a live controller silent for
+    // longer than the timeout is hung.
+    let mut unanswered_since: Option<Instant> = None;
+    loop {
+        let k = schedule.next_step();
+        let asked = Instant::now();
+        let granted = if k >= scenario.steps {
+            grants.wait_beyond(u64::MAX, p.node, p.wait, p.supervisor)?
+        } else {
+            match grants.poll()? {
+                Granted::Through(t) if t > k => Granted::Through(t),
+                Granted::Through(_) => {
+                    let g = grants.wait_beyond(k, p.node, p.wait, p.supervisor)?;
+                    // The clock stood still while the window was closed.
+                    if let Some(o) = origin.as_mut() {
+                        *o += asked.elapsed();
+                    }
+                    g
+                }
+                Granted::Stop => Granted::Stop,
+            }
+        };
+        if let Granted::Stop = granted {
+            stop_controller()?;
+            return Ok(());
+        }
+        let origin = *origin.get_or_insert_with(Instant::now);
+        let start = origin + wall(k);
+        let deadline = origin + wall(k + 1);
+        wait_until(start);
+        let began = Instant::now();
+        let late = began - start;
+        let request = schedule.next_request();
+        if let Some((m, driver)) = plant.sense(&request) {
+            p.measurement.send(MeasurementSample {
+                step: request.step,
+                kind: Kind::Step.to_wire(),
+                reserved: 0,
+                measurement: m,
+                driver,
+            })?;
+            unanswered_since.get_or_insert(began);
+        }
+        wait_until(deadline);
+        // No wait is on the controller, so its liveness is checked here, every 50 ms.
+        let now = Instant::now();
+        if now >= next_check {
+            next_check = now + crate::channel::LIVENESS_PERIOD;
+            let alive = crate::liveness::check(p.node, &[p.controller, p.supervisor]);
+            let hung = unanswered_since.is_some_and(|t| now - t > p.timeout);
+            let failed = match alive {
+                Err(crate::liveness::LivenessError::Gone { peer, how }) => {
+                    Some(ChildError::Recv(crate::channel::RecvError::PeerGone {
+                        peer,
+                        how,
+                    }))
+                }
+                Err(crate::liveness::LivenessError::State(e)) => Some(ChildError::Channel(e)),
+                Ok(()) if hung => Some(ChildError::Recv(crate::channel::RecvError::Timeout {
+                    peer: Role::Controller,
+                    timeout_s: p.timeout.as_secs_f64(),
+                })),
+                Ok(()) => None,
+            };
+            if let Some(e) = failed {
+                record.set_request(&request);
+                record.kind = Kind::Aborted.to_wire();
+                record.set_message(&e.to_string());
+                let _ = p.records.send(record);
+                return Err(e);
+            }
+        }
+        let mut arrived = Arrivals::NONE;
+        let mut newest = None;
+        while let Some(c) = p.commands.try_receive()? {
+            if c.sequence != sequence {
+                return Err(ChildError::Protocol(format!(
+                    "command {} of the controller arrived after command {}: one was lost",
+                    c.sequence,
+                    sequence.wrapping_sub(1)
+                )));
+            }
+            sequence += 1;
+            if c.step > request.step
+                || !c.step.is_multiple_of(ratio)
+                || !arrived.add(c.step / ratio)
+            {
+                return Err(ChildError::Protocol(format!(
+                    "a command for the measurement of step {} at step {} (control ratio {ratio})",
+                    c.step, request.step
+                )));
+            }
+            newest = Some(c);
+        }
+        if newest.is_some() {
+            // Answered: a new measurement starts the wait for the next answer.
+            unanswered_since = None;
+        }
+        let held = match newest {
+            Some(c) => plant.hold::<ChildError>(&request, c.step, c.input, c.telemetry),
+            None => Ok(()),
+        };
+        let stepped = held.and_then(|()| plant.actuate::<ChildError>());
+        record.set_request(&request);
+        record.telemetry = plant.telemetry();
+        record.handoff_ns = 0;
+        let timing = StepTiming {
+            acting: plant.acting(),
+            arrived,
+            late_ns: Some(late.as_nanos() as u64),
+            overrun_ns: None,
+        };
+        record.set_timing(1, &timing, began > deadline);
+        record.truth = plant.truth();
+        match stepped {
+            Ok(()) => {
+                record.kind = Kind::Step.to_wire();
+                let last_of_window = request.step + 1 >= grants.through.min(scenario.steps);
+                if last_of_window || request.step.is_multiple_of(RECORDS_PER_WAKE) {
+                    p.records.send(record)?;
+                } else {
+                    p.records.send_quietly(record)?;
+                }
+            }
+            Err(err) => {
+                record.kind = Kind::Failed.to_wire();
+                record.set_message(&err.to_string());
+                p.records.send(record)?;
+                grants.wait_beyond(u64::MAX, p.node, p.wait, p.supervisor)?;
+                stop_controller()?;
+                return Ok(());
             }
         }
     }

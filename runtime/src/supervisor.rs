@@ -46,6 +46,10 @@ pub struct MultiOptions {
     pub program: PathBuf,
     /// Where the processes run.
     pub layout: Layout,
+    /// `Some(rate)`: a real-time run (`--realtime`): the plant steps on the wall clock at this
+    /// rate (simulated seconds per wall second) and never waits for the controller
+    /// ([`simulation::realtime`]); `None`: the deterministic lock-step.
+    pub realtime: Option<f64>,
 }
 
 /// How the processes wait for each other unless told otherwise: the plant and the controller
@@ -216,6 +220,12 @@ pub struct MultiProcess {
     /// The hand-off to the controller, as the plant measured it, of every control step.
     handoff: LatencyHistogram,
     stopped: bool,
+    /// The rate of a real-time run.
+    realtime: Option<f64>,
+    /// Whether timing decides when commands act (real time, or the replay of a log).
+    timed: bool,
+    /// What timing decided at the last step, as the plant recorded it.
+    timing: Option<simulation::realtime::StepTiming>,
     /// The supervisor's pin to the cores the pair does not use, undone with the run.
     _recording: Option<crate::affinity::Pin>,
 }
@@ -240,6 +250,7 @@ impl MultiProcess {
             prefix,
             wait: o.wait,
             timeout: o.timeout,
+            realtime: o.realtime,
         };
         let spawn = |role: Role| {
             ChildProcess::spawn(role.name(), &o.program, &child.args(role), Stdio::inherit())
@@ -287,6 +298,9 @@ impl MultiProcess {
             window,
             handoff: LatencyHistogram::new(),
             stopped: false,
+            realtime: o.realtime,
+            timed: o.realtime.is_some() || scenario.replayed_timing.is_some(),
+            timing: None,
             _recording: recording,
         };
         if let Err(e) = me.handshake(&hello, &run, &bytes) {
@@ -531,8 +545,15 @@ impl Stepper for MultiProcess {
                 r.step
             ))));
         }
-        if rec.control == 1 {
+        if rec.control == 1 && self.realtime.is_none() {
             self.handoff.record(Duration::from_nanos(rec.handoff_ns));
+        }
+        self.timing = rec.timing();
+        if self.timed && self.timing.is_none() {
+            return Err(fail(RuntimeError::Protocol(format!(
+                "the record of step {} says nothing of its timing in a timed run",
+                r.step
+            ))));
         }
         Ok((rec.truth, rec.telemetry))
     }
@@ -545,7 +566,20 @@ impl Stepper for MultiProcess {
     }
 
     fn handoff(&self) -> Option<simulation::record::latency::Latency> {
-        Some(self.handoff.summary())
+        // A real-time run hands nothing off: its commands' delays are in the command log.
+        self.realtime.is_none().then(|| self.handoff.summary())
+    }
+
+    fn timed(&self) -> bool {
+        self.timed
+    }
+
+    fn timing(&self) -> Option<simulation::realtime::StepTiming> {
+        self.timing
+    }
+
+    fn realtime_rate(&self) -> Option<f64> {
+        self.realtime
     }
 
     fn finish(&mut self) {

@@ -34,9 +34,10 @@ use simulation::record::trace::LOOP_COLUMNS;
 use simulation::step::{Secrets, StepRequest};
 
 /// The wire contract's version: a child of another version is refused at the handshake.
+/// 4: commands carry their sequence number and records what timing decided (a real-time run);
 /// 3: the plant drives its own steps in a granted window and streams records (2: the supervisor
 /// sent every step; 1: the children read the scenario file).
-pub const WIRE_VERSION: u32 = 3;
+pub const WIRE_VERSION: u32 = 4;
 
 /// The three processes of a run, as they name each other in messages.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -182,7 +183,7 @@ pub struct MeasurementSample {
 /// Controller → plant: the command for step k.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, ZeroCopySend)]
-#[type_name("vdyn::wire::Command@2")]
+#[type_name("vdyn::wire::Command@3")]
 pub struct CommandSample {
     /// Step index k.
     pub step: u64,
@@ -198,7 +199,14 @@ pub struct CommandSample {
     /// Wall time the controller spent computing the command \[ns\]: the plant subtracts it
     /// from the round trip, so that the hand-off it records is the transport's and the waits'.
     pub compute_ns: u64,
+    /// How many commands the controller sent before this one: in a real-time run, where the
+    /// plant takes commands as they come, a gap would be a lost command (which the log could not
+    /// replay), so the plant checks it.
+    pub sequence: u64,
 }
+
+/// [`RecordSample::acting_measurement_step`] before the first command acted.
+pub const NO_COMMAND: u64 = u64::MAX;
 
 /// Longest error message a record carries \[bytes\].
 pub const MESSAGE_LEN: usize = 480;
@@ -206,7 +214,7 @@ pub const MESSAGE_LEN: usize = 480;
 /// Plant → supervisor: step k as the plant ran it.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, ZeroCopySend)]
-#[type_name("vdyn::wire::Record@1")]
+#[type_name("vdyn::wire::Record@2")]
 pub struct RecordSample {
     /// Step index k (the step just run; 0 for the initial state).
     pub step: u64,
@@ -235,6 +243,22 @@ pub struct RecordSample {
     /// back as the plant measured it, less the controller's own computing time \[ns\]; 0 when the
     /// controller did not compute.
     pub handoff_ns: u64,
+    /// 1 when the wall clock decided this step's command (a real-time run), else 0; the
+    /// fields to `late_ns` hold what it decided.
+    pub timed: u32,
+    /// 1 when the step started after its own deadline (an overrun), else 0.
+    pub overrun: u32,
+    /// The step of the measurement the acting command was computed on ([`NO_COMMAND`] before
+    /// the first command acted).
+    pub acting_measurement_step: u64,
+    /// The acting command's delay d = a − m \[steps\].
+    pub acting_delay: u64,
+    /// The control period of the newest command that arrived at this step.
+    pub arrived_newest: u64,
+    /// Bit i: the command of control period `arrived_newest − i` arrived at this step (0: none).
+    pub arrived_mask: u64,
+    /// How late the step started against its schedule on the wall clock \[ns\].
+    pub late_ns: u64,
     /// The error, UTF-8, when `kind` is [`Kind::Failed`] or [`Kind::Aborted`].
     pub message: [u8; MESSAGE_LEN],
 }
@@ -254,6 +278,13 @@ impl Default for RecordSample {
             truth: TruthState::default(),
             telemetry: Telemetry::default(),
             handoff_ns: 0,
+            timed: 0,
+            overrun: 0,
+            acting_measurement_step: NO_COMMAND,
+            acting_delay: 0,
+            arrived_newest: 0,
+            arrived_mask: 0,
+            late_ns: 0,
             message: [0; MESSAGE_LEN],
         }
     }
@@ -268,6 +299,38 @@ impl RecordSample {
     /// The error message.
     pub fn message(&self) -> String {
         read_text(&self.message, self.message_len)
+    }
+
+    /// Records what timing decided: `timed` 1 in a real-time run (the lateness is the wall
+    /// clock's), 2 in the replay of one (the lateness unknown but for the overruns).
+    pub fn set_timing(&mut self, timed: u32, t: &simulation::realtime::StepTiming, overrun: bool) {
+        self.timed = timed;
+        let acting = t.acting.unwrap_or_default();
+        self.acting_measurement_step = t.acting.map_or(NO_COMMAND, |a| a.measurement_step);
+        self.acting_delay = acting.delay;
+        self.arrived_newest = t.arrived.newest;
+        self.arrived_mask = t.arrived.mask;
+        let overran = overrun || t.overrun_ns.is_some();
+        self.overrun = u32::from(overran);
+        self.late_ns = t.late_ns.or(t.overrun_ns).unwrap_or(0);
+    }
+
+    /// What timing decided at this step, if the wall clock did (a real-time run) or a replay
+    /// of one.
+    pub fn timing(&self) -> Option<simulation::realtime::StepTiming> {
+        use simulation::realtime::{Acting, Arrivals, StepTiming};
+        (self.timed != 0).then(|| StepTiming {
+            acting: (self.acting_measurement_step != NO_COMMAND).then_some(Acting {
+                measurement_step: self.acting_measurement_step,
+                delay: self.acting_delay,
+            }),
+            arrived: Arrivals {
+                newest: self.arrived_newest,
+                mask: self.arrived_mask,
+            },
+            late_ns: (self.timed == 1).then_some(self.late_ns),
+            overrun_ns: (self.overrun == 1).then_some(self.late_ns),
+        })
     }
 
     /// Puts `r` into the sample.

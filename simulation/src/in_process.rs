@@ -43,4 +43,12 @@ impl Stepper for InProcess {
             Err(PlantStepError::Controller(never)) => match never {},
         }
     }
+
+    fn timed(&self) -> bool {
+        self.plant.replays_timing()
+    }
+
+    fn timing(&self) -> Option<crate::realtime::StepTiming> {
+        self.plant.timing()
+    }
 }

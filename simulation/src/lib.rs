@@ -36,6 +36,7 @@ pub mod build;
 pub mod in_process;
 pub mod link;
 pub mod plant_side;
+pub mod realtime;
 pub mod record;
 pub mod replay;
 pub mod rng;

@@ -74,6 +74,14 @@ pub enum ReplayError {
         /// The first 8 bytes of the digest of the run the files describe now, hex.
         now: String,
     },
+    /// The command log beside a real-time recording is not readable or not what such a run logs.
+    #[error("{trace}: the real-time run's command log beside it: {source}")]
+    Log {
+        /// The binary trace, as named by the user.
+        trace: String,
+        /// Why the log was refused.
+        source: Box<crate::realtime::files::LogError>,
+    },
     /// A record holds what no run of the scenario can produce.
     #[error("{trace}: {record} is not what a run of its scenario records: {reason}")]
     Invalid {
@@ -436,13 +444,35 @@ fn open(bin: &Path) -> Result<(Scenario, BinaryReader), ReplayError> {
             ),
         });
     }
+    // A real-time run's command log beside the recording: its rerun replays that timing.
+    let mut scenario = scenario;
+    if let Some(dir) = bin.parent()
+        && crate::realtime::files::present(dir)
+    {
+        let log = crate::realtime::files::read(dir, &scenario).map_err(|e| ReplayError::Log {
+            trace: trace.clone(),
+            source: Box::new(e),
+        })?;
+        scenario.replayed_timing = Some(Box::new(log));
+    }
     Ok((scenario, reader))
+}
+
+/// The recording's scenario as a rerun in the lock-step runs it: rebuilt from the files the
+/// header names (refused when they changed since), with the command log of a real-time run
+/// beside the recording (`commands.csv`, `overruns.csv`) attached, so that the rerun replays its
+/// timing ([`crate::realtime`]) and writes its `trace.csv` and `summary.json` bit for bit.
+pub fn rerun_scenario(bin: &Path) -> Result<Scenario, ReplayError> {
+    check_whole(bin)?;
+    Ok(open(bin)?.0)
 }
 
 /// The recording as the run loop's stepper: each step hands back the recorded truth and
 /// telemetry, after checking that the run loop asks what the recording asked.
 struct Recorded<'a> {
     items: Items<'a>,
+    /// A real-time recording's timing, read from its log step by step.
+    timing: Option<(crate::realtime::LogCursor<'a>, crate::realtime::StepTiming)>,
     initial: TruthState,
     /// The first problem met (the file changed between the passes); the run stops at it.
     failed: Option<ReplayError>,
@@ -451,6 +481,14 @@ struct Recorded<'a> {
 impl Stepper for Recorded<'_> {
     fn initial(&mut self) -> TruthState {
         self.initial
+    }
+
+    fn timed(&self) -> bool {
+        self.timing.is_some()
+    }
+
+    fn timing(&self) -> Option<crate::realtime::StepTiming> {
+        self.timing.as_ref().map(|(_, now)| *now)
     }
 
     fn step(&mut self, r: &StepRequest) -> Result<(TruthState, Telemetry), StepFailed> {
@@ -464,6 +502,9 @@ impl Stepper for Recorded<'_> {
         };
         match item {
             Item::Step(request, truth, telemetry) => {
+                if let Some((cursor, now)) = &mut self.timing {
+                    *now = cursor.step(r.step);
+                }
                 if bytes(&request) != bytes(r) {
                     let e = ReplayError::Mismatch {
                         trace: self.items.trace(),
@@ -513,6 +554,10 @@ pub fn to_csv(bin: &Path, out: &Path) -> Result<RunReport, ReplayError> {
     let initial = items.initial()?;
     let mut recorded = Recorded {
         items,
+        timing: scenario
+            .replayed_timing
+            .as_deref()
+            .map(|log| (crate::realtime::LogCursor::new(log), Default::default())),
         initial,
         failed: None,
     };

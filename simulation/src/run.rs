@@ -35,6 +35,7 @@
 //! ```
 
 use crate::in_process::InProcess;
+use crate::realtime::{CommandLog, RealtimeTiming};
 use crate::record::binary::{self, BINARY_FILE, BinaryWriter, Header, Record};
 use crate::record::latency::LatencyHistogram;
 use crate::record::summary::{Extremes, LoopFacts, RunFacts, Summary};
@@ -78,6 +79,9 @@ pub enum RunError {
     /// An output file could not be written.
     #[error(transparent)]
     Record(#[from] RecordError),
+    /// The command log of a real-time run could not be written.
+    #[error(transparent)]
+    Log(#[from] crate::realtime::files::LogError),
     /// The output directory is in use by another running simulation, or cannot be locked.
     #[error(transparent)]
     Locked(#[from] LockError),
@@ -216,7 +220,16 @@ pub fn run_stepper(
     crate::record::check_space(out_dir, scenario, outputs == Outputs::WithBinary)?;
     let trace_path = out_dir.join(TRACE_FILE);
     let summary_path = out_dir.join(SUMMARY_FILE);
-    let mut trace = TraceWriter::create(&trace_path)?;
+    // A run whose timing decides when commands act (real time, or its replay) logs it.
+    let timed = stepper.timed();
+    let mut trace = if timed {
+        TraceWriter::create_timed(&trace_path)?
+    } else {
+        TraceWriter::create(&trace_path)?
+    };
+    let mut command_log = timed.then(|| CommandLog::new(scenario));
+    let mut lateness = LatencyHistogram::new();
+    let mut acting_delay: Option<u64> = None;
     // The header (with the resolved run's digest) only for a run that keeps its binary trace.
     let header = (outputs == Outputs::WithBinary).then(|| Header::of(scenario));
     let binary_path = out_dir.join(BINARY_FILE);
@@ -250,7 +263,7 @@ pub fn run_stepper(
         let message = e.to_string();
         failure = Some((RunError::Binary(Box::new(e)), message));
     }
-    let mut recorded = match trace.write_loop(&truth, &row) {
+    let mut recorded = match trace.write_timed(&truth, &row, acting_delay) {
         Ok(()) => {
             observer.row(&truth, &row);
             Some(0)
@@ -336,6 +349,14 @@ pub fn run_stepper(
             }
             truth = after;
             done = k + 1;
+            if let Some(log) = &mut command_log {
+                let timing = stepper.timing().unwrap_or_default();
+                log.observe(k, &timing);
+                acting_delay = timing.acting.map(|a| a.delay);
+                if let Some(ns) = timing.late_ns {
+                    lateness.record(Duration::from_nanos(ns));
+                }
+            }
             if let Err(e) = binary.write(&Record::Step {
                 request,
                 truth,
@@ -349,7 +370,7 @@ pub fn run_stepper(
             tracker = next;
             row = next_row;
             if done.is_multiple_of(scenario.record_every) || done == scenario.steps {
-                if let Err(e) = trace.write_loop(&truth, &row) {
+                if let Err(e) = trace.write_timed(&truth, &row, acting_delay) {
                     let message = e.to_string();
                     failure = Some((e.into(), message));
                     break;
@@ -366,7 +387,7 @@ pub fn run_stepper(
         && recorded != Some(done)
     {
         // A write error here is reported by the flush below, or drowned by the step error.
-        if trace.write_loop(&truth, &row).is_ok() {
+        if trace.write_timed(&truth, &row, acting_delay).is_ok() {
             observer.row(&truth, &row);
         }
     }
@@ -414,6 +435,18 @@ pub fn run_stepper(
         delay: spec.delay,
     };
     let mut summary = Summary::new(&facts, &extremes, &truth, done, rows, message, &closed);
+    // The command log, whatever the run's end: what timing decided up to there.
+    let command_timing = command_log.as_ref().map(|log| log.summary());
+    summary.command_timing = command_timing.clone();
+    if let Some(log) = &command_log
+        && let Err(e) = crate::realtime::files::write(out_dir, log)
+        && failure.is_none()
+    {
+        let message = e.to_string();
+        failure = Some((RunError::Log(e), message));
+        summary.completed = false;
+        summary.error = failure.as_ref().map(|(_, m)| m.clone());
+    }
     // A run that says it completed holds only finite numbers, its summary's included.
     if summary.completed
         && let Some(metric) = summary.first_non_finite()
@@ -440,6 +473,15 @@ pub fn run_stepper(
         trace_rows: rows,
         step_latency: latency.summary(),
         controller_handoff: stepper.handoff(),
+        realtime: command_timing.map(|command_timing| {
+            let rate = stepper.realtime_rate();
+            RealtimeTiming {
+                rate,
+                step_budget_s: rate.map(|r| scenario.step / r),
+                command_timing,
+                step_start_lateness: rate.map(|_| lateness.summary()),
+            }
+        }),
     };
     // The end marker; a failure to write it leaves a file that still reads up to its last step.
     let ended = binary

@@ -71,4 +71,17 @@ pub trait Stepper {
     fn handoff(&self) -> Option<crate::record::latency::Latency> {
         None
     }
+    /// Whether timing decides when commands act: a real-time run, or the replay of one
+    /// ([`crate::realtime`]); then [`Self::timing`] says what it decided at each step.
+    fn timed(&self) -> bool {
+        false
+    }
+    /// What timing decided at the last step ([`Self::timed`] runs only).
+    fn timing(&self) -> Option<crate::realtime::StepTiming> {
+        None
+    }
+    /// The rate of a real-time run (simulated seconds per wall second).
+    fn realtime_rate(&self) -> Option<f64> {
+        None
+    }
 }

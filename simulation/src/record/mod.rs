@@ -80,6 +80,10 @@ pub struct Timing {
     /// command back as the plant process timed it, less the controller's own computing time
     /// (`None` in one process, where it is a call).
     pub controller_handoff: Option<latency::Latency>,
+    /// In a real-time run (and its replay): the rate, the step's wall budget, what timing
+    /// decided, and how late the steps started.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub realtime: Option<crate::realtime::RealtimeTiming>,
 }
 
 /// Writes `value` as pretty JSON, with a final newline, atomically: into a temporary file
@@ -196,6 +200,8 @@ pub fn remove_earlier_outputs(dir: &Path) -> Result<(), RecordError> {
         SUMMARY_FILE,
         TIMING_FILE,
         binary::BINARY_FILE,
+        crate::realtime::files::COMMANDS_FILE,
+        crate::realtime::files::OVERRUNS_FILE,
         "summary.json.tmp",
         "timing.json.tmp",
     ] {

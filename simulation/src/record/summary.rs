@@ -240,6 +240,10 @@ pub struct Summary {
     pub sensor_jitter_s: f64,
     /// Largest extra actuator delay of the jitter \[s\] (0 without).
     pub actuator_jitter_s: f64,
+    /// In a real-time run and its replay: what the wall clock decided, from the command log
+    /// (the delays of the commands that acted, the overruns); absent otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub command_timing: Option<crate::realtime::CommandTimingSummary>,
 }
 
 /// The closed-loop part of a summary.
@@ -370,6 +374,7 @@ impl Summary {
             actuator_delay_s: closed.delay.actuator,
             sensor_jitter_s: closed.delay.sensor_jitter,
             actuator_jitter_s: closed.delay.actuator_jitter,
+            command_timing: None,
         }
     }
 }

@@ -264,7 +264,13 @@ pub struct TraceWriter<W: Write = File> {
     path: PathBuf,
     rows: u64,
     float: ryu::Buffer,
+    command_delay: bool,
 }
+
+/// The column that ends the rows of a real-time run and of its replay: the command delay d of
+/// the acting command, in plant steps (empty before the first command acted;
+/// [`crate::realtime`]).
+pub const COMMAND_DELAY_COLUMN: &str = "command_delay";
 
 impl<W: Write> std::fmt::Debug for TraceWriter<W> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -289,6 +295,26 @@ fn format_u64(mut v: u64, buf: &mut [u8; 20]) -> &[u8] {
 }
 
 impl TraceWriter<File> {
+    /// The writer of a real-time run's trace: the header and every row end with
+    /// [`COMMAND_DELAY_COLUMN`]. Call before any row.
+    pub fn create_timed(path: &Path) -> Result<Self, RecordError> {
+        let file = File::create(path).map_err(|source| RecordError::Create {
+            path: path.display().to_string(),
+            source,
+        })?;
+        let mut w = Self {
+            csv: csv::Writer::from_writer(file),
+            path: path.to_path_buf(),
+            rows: 0,
+            float: ryu::Buffer::new(),
+            command_delay: true,
+        };
+        let mut header = trace_columns();
+        header.push(COMMAND_DELAY_COLUMN.to_string());
+        w.csv.write_record(&header).map_err(|e| w.error(e))?;
+        Ok(w)
+    }
+
     /// Creates (or truncates) the trace file and writes the header.
     pub fn create(path: &Path) -> Result<Self, RecordError> {
         let file = File::create(path).map_err(|source| RecordError::Create {
@@ -307,6 +333,7 @@ impl<W: Write> TraceWriter<W> {
             path: name.to_path_buf(),
             rows: 0,
             float: ryu::Buffer::new(),
+            command_delay: false,
         };
         let header = trace_columns();
         w.csv.write_record(&header).map_err(|e| w.error(e))?;
@@ -341,7 +368,7 @@ impl<W: Write> TraceWriter<W> {
         Ok(())
     }
 
-    fn row(&mut self, t: &TruthState, extra: &LoopRow) -> csv::Result<()> {
+    fn row(&mut self, t: &TruthState, extra: &LoopRow, delay: Option<u64>) -> csv::Result<()> {
         self.float(t.time)?;
         let mut digits = [0u8; 20];
         self.csv.write_field(format_u64(t.step, &mut digits))?;
@@ -367,6 +394,12 @@ impl<W: Write> TraceWriter<W> {
         for v in extra.values() {
             self.float(v)?;
         }
+        if self.command_delay {
+            match delay {
+                Some(d) => self.csv.write_field(format_u64(d, &mut digits))?,
+                None => self.csv.write_field([])?,
+            }
+        }
         self.csv.write_record(None::<&[u8]>)
     }
 
@@ -377,7 +410,18 @@ impl<W: Write> TraceWriter<W> {
 
     /// Appends one row with its closed-loop values.
     pub fn write_loop(&mut self, t: &TruthState, extra: &LoopRow) -> Result<(), RecordError> {
-        self.row(t, extra).map_err(|e| self.error(e))?;
+        self.write_timed(t, extra, None)
+    }
+
+    /// Appends one row with its closed-loop values and, in a real-time trace, the acting
+    /// command's delay.
+    pub fn write_timed(
+        &mut self,
+        t: &TruthState,
+        extra: &LoopRow,
+        delay: Option<u64>,
+    ) -> Result<(), RecordError> {
+        self.row(t, extra, delay).map_err(|e| self.error(e))?;
         self.rows += 1;
         Ok(())
     }

@@ -225,6 +225,11 @@ pub struct Scenario {
     /// delay set by a caller): such a run cannot be replayed from the file, and its binary trace
     /// says so. `None` for a scenario as read (a `--controller` override is recorded apart).
     pub modified: Option<String>,
+    /// The command timing of a real-time run that this run replays in the lock-step
+    /// ([`crate::realtime`]): set by the replay, never by a file, and absent from the encoding
+    /// (and the digest) of every other run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub replayed_timing: Option<Box<crate::realtime::CommandLog>>,
 }
 
 /// The fields of a scenario that are checked before its vehicle is loaded.
@@ -378,6 +383,7 @@ impl Scenario {
                 delay,
             },
             modified: None,
+            replayed_timing: None,
         };
         scenario.check_against_vehicle().map_err(invalid)?;
         scenario.check_controller_period().map_err(invalid)?;

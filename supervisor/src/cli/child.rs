@@ -25,6 +25,9 @@ pub struct ChildArgs {
     /// Peer timeout [ms].
     #[arg(long, default_value_t = 10_000)]
     pub timeout_ms: u64,
+    /// A real-time run at this rate.
+    #[arg(long)]
+    pub realtime: Option<f64>,
 }
 
 /// Runs the child's role; exits with its own code (never returns).
@@ -35,6 +38,7 @@ pub fn child(args: ChildArgs, role: Role) -> Result<(), CliError> {
         // A bad --wait is refused, not defaulted: the supervisor never sends one.
         wait: wait_strategy(&args.wait)?,
         timeout: Duration::from_millis(args.timeout_ms),
+        realtime: args.realtime,
     };
     let result = match role {
         Role::Plant => runtime::plant_process::plant_main(&o),

@@ -3,6 +3,9 @@
 
 use super::error::CliError;
 use clap::Args;
+use runtime::supervisor::{DEFAULT_WAIT, Layout, MultiOptions, run_multi};
+use simulation::in_process::InProcess;
+use simulation::run::{Outputs, RunError, run_stepper};
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -17,6 +20,15 @@ pub struct ReplayArgs {
     /// Rerun the scenario in-process and compare every step, bit for bit.
     #[arg(long)]
     pub check: bool,
+    /// Rerun the recorded run in the deterministic lock-step into --out (three processes unless
+    /// --in-process): a real-time recording's command log beside the trace (commands.csv,
+    /// overruns.csv) decides when each command acts, so that trace.csv, summary.json and the
+    /// log come out bit for bit as the real-time run wrote them.
+    #[arg(long, requires = "out", conflicts_with = "check")]
+    pub rerun: bool,
+    /// With --rerun: plant and controller in this one process.
+    #[arg(long, requires = "rerun")]
+    pub in_process: bool,
 }
 
 /// Replays or checks the recording.
@@ -39,6 +51,54 @@ pub fn replay(args: ReplayArgs, stdout: &mut dyn Write) -> Result<(), CliError> 
                 c.planned
             ),
         };
+    }
+    if args.rerun
+        && let Some(out) = &args.out
+    {
+        let scenario = simulation::replay::rerun_scenario(&args.trace).map_err(Box::new)?;
+        let controls = super::controls::shared().clone();
+        let report = if args.in_process {
+            let mut stepper = InProcess::new(&scenario).map_err(RunError::from)?;
+            run_stepper(
+                &scenario,
+                out,
+                &mut stepper,
+                &controls,
+                &mut (),
+                Outputs::WithBinary,
+            )?
+        } else {
+            let options = MultiOptions {
+                wait: DEFAULT_WAIT,
+                timeout: std::time::Duration::from_secs(10),
+                program: std::env::current_exe().map_err(CliError::Stdout)?,
+                layout: Layout::Pair,
+                realtime: None,
+            };
+            run_multi(
+                &scenario,
+                out,
+                &options,
+                &controls,
+                &mut (),
+                Outputs::WithBinary,
+            )?
+        };
+        let timing = if scenario.replayed_timing.is_some() {
+            "with the real-time run's command timing"
+        } else {
+            "in the lock-step"
+        };
+        let _ = writeln!(
+            stdout,
+            "{}: rerun {timing}: {} of {} steps, {} trace rows in {}",
+            args.trace.display(),
+            report.summary.steps_completed,
+            report.summary.steps,
+            report.summary.trace_rows,
+            out.display()
+        );
+        return Ok(());
     }
     if let Some(out) = &args.out {
         let r = simulation::replay::to_csv(&args.trace, out).map_err(Box::new)?;

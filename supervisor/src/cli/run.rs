@@ -59,6 +59,12 @@ pub struct RunArgs {
     /// the fastest on a VM whose cross-core wake-ups are slow; see README) [default: no pin].
     #[arg(long)]
     pub pin: Option<usize>,
+    /// Run in real time at this rate (simulated seconds per wall second; 1 if no rate is given):
+    /// the plant steps on the wall clock and never waits for the controller, which runs free;
+    /// each command acts from the step at which it arrived. Writes the command log
+    /// (commands.csv, overruns.csv), which `replay --rerun` reruns bit for bit.
+    #[arg(long, num_args = 0..=1, default_missing_value = "1", value_name = "RATE")]
+    pub realtime: Option<f64>,
 }
 
 /// Runs the scenario and prints the report line.
@@ -74,6 +80,21 @@ pub fn run(args: RunArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
         return Err(CliError::Option(format!(
             "--pace must be a rate from 0.001 to 1e6 (simulated seconds per wall second), got {p}"
         )));
+    }
+    if let Some(r) = args.realtime {
+        if !(r.is_finite() && (1e-3..=1e6).contains(&r)) {
+            return Err(CliError::Option(format!(
+                "--realtime must be a rate from 0.001 to 1e6 (simulated seconds per wall \
+                 second), got {r}"
+            )));
+        }
+        if args.in_process || args.pace.is_some() {
+            return Err(CliError::Option(
+                "--realtime runs three processes on the wall clock: it takes neither \
+                 --in-process nor --pace"
+                    .into(),
+            ));
+        }
     }
     // Pinned before anything starts: the children inherit it.
     let _pin = args
@@ -132,6 +153,7 @@ pub fn run(args: RunArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
             timeout,
             program,
             layout,
+            realtime: args.realtime,
         };
         run_multi(&scenario, &args.out, &options, &controls, observer, outputs)?
     };
@@ -157,5 +179,24 @@ pub fn run(args: RunArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
         s.yaw_rate_rms_error,
         s.max_lateral_deviation_m,
     );
+    if let Some(c) = &s.command_timing {
+        let _ = writeln!(
+            stdout,
+            "real time at {}x: {} of {} commands acted, delay p50 {} / p99 {} / max {} steps \
+             (mean {:.2}), {} superseded, {} never arrived; {} overruns (latest {:.3} ms late); \
+             log in commands.csv and overruns.csv",
+            args.realtime.unwrap_or(1.0),
+            c.commands_acted,
+            c.control_periods,
+            c.delay_steps_p50.map_or("-".into(), |d| d.to_string()),
+            c.delay_steps_p99.map_or("-".into(), |d| d.to_string()),
+            c.delay_steps_max.map_or("-".into(), |d| d.to_string()),
+            c.delay_steps_mean,
+            c.commands_superseded,
+            c.commands_never_arrived,
+            c.overruns,
+            c.max_overrun_late_s * 1e3,
+        );
+    }
     Ok(())
 }

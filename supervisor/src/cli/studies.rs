@@ -51,6 +51,7 @@ fn runner(p: &ProcessArgs) -> Result<Runner, CliError> {
             Some(text) => super::options::layout(text)?,
             None => Layout::Pair,
         },
+        realtime: None,
     };
     Ok(Runner::Processes {
         options,

@@ -952,6 +952,7 @@ fn lockstep(
                 timeout: o.timeout,
                 program: o.program.clone(),
                 layout,
+                realtime: None,
             };
             run_multi(
                 scenario,

@@ -1,0 +1,300 @@
+//! The command log's files, written by a real-time run (and by its replay, the same bytes) and
+//! read by the replay: `commands.csv`, one row per control period,
+//!
+//! ```text
+//! control_period,measurement_step,arrival_step,acting_step,delay_steps
+//! 0,0,0,0,0
+//! 1,10,12,12,2
+//! 2,20,,,
+//! ```
+//!
+//! (the arrival step is empty when the command never arrived; the acting step and the delay are
+//! empty when it never acted), and `overruns.csv`, one row per step that started after its own
+//! deadline, `step,late_ns`. Both load as they are in MATLAB (`readtable`) or pandas
+//! (`read_csv`). Everything in them is an integer, so they read back to the same log exactly.
+//!
+//! A log is trusted no further than it is checked ([`read`]): every row in order, every number an
+//! integer in its range, arrivals in order and never before their measurement, the acting step
+//! and the delay those the arrivals imply, as many rows as the run has control periods.
+
+use super::{CommandLog, Overrun};
+use crate::scenario::Scenario;
+use std::io::{BufWriter, Read, Write};
+use std::path::Path;
+
+/// The per-control-period file of the log.
+pub const COMMANDS_FILE: &str = "commands.csv";
+/// The per-overrun file of the log.
+pub const OVERRUNS_FILE: &str = "overruns.csv";
+
+const COMMANDS_HEADER: &str =
+    "control_period,measurement_step,arrival_step,acting_step,delay_steps";
+const OVERRUNS_HEADER: &str = "step,late_ns";
+
+/// Largest log file read \[bytes\]: a row is at most 5 numbers of 20 digits; 2^22 rows is far
+/// beyond any run's control periods and steps a scenario's size check admits.
+const MAX_FILE_BYTES: u64 = 512 << 20;
+
+/// Why a command log could not be written or read.
+#[derive(Debug, thiserror::Error)]
+pub enum LogError {
+    /// A file could not be written.
+    #[error("{path}: cannot write the command log: {source}")]
+    Write {
+        /// The file.
+        path: String,
+        /// The operating system's reason.
+        source: std::io::Error,
+    },
+    /// A file could not be read.
+    #[error("{path}: cannot read the command log: {source}")]
+    Read {
+        /// The file.
+        path: String,
+        /// The operating system's reason.
+        source: std::io::Error,
+    },
+    /// A file holds what no real-time run of the scenario logs.
+    #[error("{path}: {where_}: {reason}")]
+    Invalid {
+        /// The file.
+        path: String,
+        /// Where in it (a line and a column, or the file).
+        where_: String,
+        /// What is wrong.
+        reason: String,
+    },
+}
+
+/// Writes `log` into `dir` as `commands.csv` and `overruns.csv`.
+pub fn write(dir: &Path, log: &CommandLog) -> Result<(), LogError> {
+    let commands = dir.join(COMMANDS_FILE);
+    write_file(&commands, |w| {
+        writeln!(w, "{COMMANDS_HEADER}")?;
+        for (p, (arrival, acting)) in log.arrivals.iter().zip(log.acting_steps()).enumerate() {
+            let m = log.measurement_step(p as u64);
+            let field = |v: Option<u64>| v.map_or(String::new(), |v| v.to_string());
+            writeln!(
+                w,
+                "{p},{m},{},{},{}",
+                field(*arrival),
+                field(acting),
+                field(acting.map(|a| a - m))
+            )?;
+        }
+        Ok(())
+    })?;
+    write_file(&dir.join(OVERRUNS_FILE), |w| {
+        writeln!(w, "{OVERRUNS_HEADER}")?;
+        for o in &log.overruns {
+            writeln!(w, "{},{}", o.step, o.late_ns)?;
+        }
+        Ok(())
+    })
+}
+
+fn write_file(
+    path: &Path,
+    body: impl FnOnce(&mut BufWriter<std::fs::File>) -> std::io::Result<()>,
+) -> Result<(), LogError> {
+    let err = |source| LogError::Write {
+        path: path.display().to_string(),
+        source,
+    };
+    let mut w = BufWriter::new(std::fs::File::create(path).map_err(err)?);
+    body(&mut w).and_then(|()| w.flush()).map_err(err)
+}
+
+fn read_text(path: &Path) -> Result<String, LogError> {
+    let err = |source| LogError::Read {
+        path: path.display().to_string(),
+        source,
+    };
+    let file = std::fs::File::open(path).map_err(err)?;
+    let mut text = String::new();
+    file.take(MAX_FILE_BYTES + 1)
+        .read_to_string(&mut text)
+        .map_err(err)?;
+    if text.len() as u64 > MAX_FILE_BYTES {
+        return Err(LogError::Invalid {
+            path: path.display().to_string(),
+            where_: "the file".into(),
+            reason: format!("longer than {MAX_FILE_BYTES} bytes"),
+        });
+    }
+    Ok(text)
+}
+
+/// Whether `dir` holds a command log (a real-time run's output directory).
+pub fn present(dir: &Path) -> bool {
+    dir.join(COMMANDS_FILE).is_file()
+}
+
+/// Reads and checks the command log in `dir` of a real-time run of `scenario`.
+pub fn read(dir: &Path, scenario: &Scenario) -> Result<CommandLog, LogError> {
+    let mut log = CommandLog::new(scenario);
+    let path = dir.join(COMMANDS_FILE);
+    let name = path.display().to_string();
+    let text = read_text(&path)?;
+    let invalid = |line: usize, column: &str, reason: String| LogError::Invalid {
+        path: name.clone(),
+        where_: if column.is_empty() {
+            format!("line {line}")
+        } else {
+            format!("line {line}, column `{column}`")
+        },
+        reason,
+    };
+    let mut lines = text.lines();
+    if lines.next() != Some(COMMANDS_HEADER) {
+        return Err(invalid(
+            1,
+            "",
+            format!("the header must be `{COMMANDS_HEADER}`"),
+        ));
+    }
+    let columns: Vec<&str> = COMMANDS_HEADER.split(',').collect();
+    let mut previous_arrival = 0;
+    let mut rows = 0usize;
+    let mut stated = Vec::with_capacity(log.arrivals.len());
+    for (i, line) in lines.enumerate() {
+        let n = i + 2;
+        let fields: Vec<&str> = line.split(',').collect();
+        if fields.len() != columns.len() {
+            return Err(invalid(
+                n,
+                "",
+                format!("{} fields, not {}", fields.len(), columns.len()),
+            ));
+        }
+        let number = |c: usize| -> Result<Option<u64>, LogError> {
+            if fields[c].is_empty() {
+                return Ok(None);
+            }
+            fields[c].parse::<u64>().map(Some).map_err(|_| {
+                invalid(
+                    n,
+                    columns[c],
+                    format!("{:?} is not a whole number of steps", fields[c]),
+                )
+            })
+        };
+        let p = i as u64;
+        if number(0)? != Some(p) {
+            return Err(invalid(
+                n,
+                columns[0],
+                format!("must be {p}, the row's period"),
+            ));
+        }
+        if p >= log.arrivals.len() as u64 {
+            return Err(invalid(
+                n,
+                "",
+                format!(
+                    "the run has {} control periods, the log more",
+                    log.arrivals.len()
+                ),
+            ));
+        }
+        let m = log.measurement_step(p);
+        if number(1)? != Some(m) {
+            return Err(invalid(
+                n,
+                columns[1],
+                format!("must be {m} (the period times the control ratio)"),
+            ));
+        }
+        let arrival = number(2)?;
+        if let Some(a) = arrival {
+            if a < m || a >= log.steps {
+                return Err(invalid(
+                    n,
+                    columns[2],
+                    format!(
+                        "{a} is outside the steps a command for the measurement of step {m} can \
+                         arrive at ({m} to {})",
+                        log.steps.saturating_sub(1)
+                    ),
+                ));
+            }
+            if a < previous_arrival {
+                return Err(invalid(
+                    n,
+                    columns[2],
+                    format!("{a} is before an earlier period's arrival at {previous_arrival}"),
+                ));
+            }
+            previous_arrival = a;
+        }
+        log.arrivals[p as usize] = arrival;
+        stated.push((number(3)?, number(4)?));
+        rows += 1;
+    }
+    if rows != log.arrivals.len() {
+        return Err(LogError::Invalid {
+            path: name,
+            where_: "the file".into(),
+            reason: format!("{rows} control periods, the run has {}", log.arrivals.len()),
+        });
+    }
+    // The acting step and the delay are what the arrivals imply, or the file was edited.
+    for (p, (acting, (stated_acting, stated_delay))) in
+        log.acting_steps().zip(stated.iter()).enumerate()
+    {
+        let delay = acting.map(|a| a - log.measurement_step(p as u64));
+        if (acting, delay) != (*stated_acting, *stated_delay) {
+            return Err(invalid(
+                p + 2,
+                "acting_step",
+                format!(
+                    "the arrivals say the command acted {} (delay {}), the row says {:?} ({:?})",
+                    acting.map_or("never".into(), |a| format!("from step {a}")),
+                    delay.map_or("none".into(), |d| d.to_string()),
+                    stated_acting,
+                    stated_delay
+                ),
+            ));
+        }
+    }
+    log.overruns = read_overruns(&dir.join(OVERRUNS_FILE), log.steps)?;
+    Ok(log)
+}
+
+fn read_overruns(path: &Path, steps: u64) -> Result<Vec<Overrun>, LogError> {
+    let name = path.display().to_string();
+    let text = read_text(path)?;
+    let invalid = |line: usize, reason: String| LogError::Invalid {
+        path: name.clone(),
+        where_: format!("line {line}"),
+        reason,
+    };
+    let mut lines = text.lines();
+    if lines.next() != Some(OVERRUNS_HEADER) {
+        return Err(invalid(
+            1,
+            format!("the header must be `{OVERRUNS_HEADER}`"),
+        ));
+    }
+    let mut overruns: Vec<Overrun> = Vec::new();
+    for (i, line) in lines.enumerate() {
+        let n = i + 2;
+        let parsed = line
+            .split_once(',')
+            .and_then(|(s, l)| Some((s.parse::<u64>().ok()?, l.parse::<u64>().ok()?)));
+        let Some((step, late_ns)) = parsed else {
+            return Err(invalid(
+                n,
+                format!("{line:?} is not `step,late_ns` in whole numbers"),
+            ));
+        };
+        if step >= steps || overruns.last().is_some_and(|o| o.step >= step) {
+            return Err(invalid(
+                n,
+                format!("step {step} is not after the previous overrun and below {steps}"),
+            ));
+        }
+        overruns.push(Overrun { step, late_ns });
+    }
+    Ok(overruns)
+}
