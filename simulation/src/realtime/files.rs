@@ -298,3 +298,65 @@ fn read_overruns(path: &Path, steps: u64) -> Result<Vec<Overrun>, LogError> {
     }
     Ok(overruns)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scenario() -> Scenario {
+        let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/x.toml");
+        let text = r#"
+            name = "x"
+            model = "linear_three_dof"
+            vehicle = "../vehicles/thesis.toml"
+            initial_speed = 20.0
+            duration = 0.01
+            step = 0.001
+        "#;
+        Scenario::from_toml_str(text, &file).unwrap()
+    }
+
+    /// A log of 10 steps, one control period each, written and read back: the same log; each
+    /// damage refused, naming the line and, where one is at fault, the column.
+    #[test]
+    fn a_log_reads_back_and_damage_is_refused_by_line() {
+        let s = scenario();
+        let mut log = CommandLog::new(&s);
+        assert_eq!(log.arrivals.len(), 10);
+        log.arrivals[0] = Some(0);
+        log.arrivals[1] = Some(3);
+        log.arrivals[2] = Some(3);
+        log.overruns.push(Overrun {
+            step: 4,
+            late_ns: 1234,
+        });
+        let dir = tempfile::tempdir().unwrap();
+        write(dir.path(), &log).unwrap();
+        assert_eq!(read(dir.path(), &s).unwrap(), log);
+        let text = std::fs::read_to_string(dir.path().join(COMMANDS_FILE)).unwrap();
+        assert!(text.contains("\n1,1,3,,\n2,2,3,3,1\n3,3,,,\n"), "{text}");
+        for (from, to, words) in [
+            (
+                "\n1,1,3,,\n",
+                "\n1,1,0,,\n",
+                "line 3, column `arrival_step`",
+            ),
+            (
+                "\n2,2,3,3,1\n",
+                "\n2,2,3,3,2\n",
+                "line 4, column `acting_step`",
+            ),
+            ("\n3,3,,,\n", "\n3,3,x,,\n", "not a whole number"),
+            ("\n3,3,,,\n", "\n3,4,,,\n", "column `measurement_step`"),
+            ("\n9,9,,,\n", "\n", "9 control periods, the run has 10"),
+        ] {
+            std::fs::write(dir.path().join(COMMANDS_FILE), text.replacen(from, to, 1)).unwrap();
+            let e = read(dir.path(), &s).unwrap_err().to_string();
+            assert!(e.contains(words), "{to:?}: {e}");
+        }
+        std::fs::write(dir.path().join(COMMANDS_FILE), &text).unwrap();
+        std::fs::write(dir.path().join(OVERRUNS_FILE), "step,late_ns\n4,1\n4,2\n").unwrap();
+        let e = read(dir.path(), &s).unwrap_err().to_string();
+        assert!(e.contains("overruns.csv: line 3"), "{e}");
+    }
+}
