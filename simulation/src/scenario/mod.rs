@@ -409,13 +409,26 @@ impl Scenario {
 
     /// Replaces the scenario's `[delay]` with these sensor and actuator delays in seconds (no
     /// jitter), checked as the file's would be.
-    pub fn with_delay(mut self, sensor: f64, actuator: f64) -> Result<Self, ScenarioError> {
+    pub fn with_delay(self, sensor: f64, actuator: f64) -> Result<Self, ScenarioError> {
+        self.with_jittery_actuator(sensor, actuator, 0.0, None)
+    }
+
+    /// Replaces the scenario's `[delay]` with these sensor and actuator delays and an actuator
+    /// jitter of up to `actuator_jitter` seconds drawn from `seed` (a seeded model of a bus),
+    /// checked as the file's would be.
+    pub fn with_jittery_actuator(
+        mut self,
+        sensor: f64,
+        actuator: f64,
+        actuator_jitter: f64,
+        seed: Option<u64>,
+    ) -> Result<Self, ScenarioError> {
         let table = DelayTable {
             sensor,
             actuator,
             sensor_jitter: 0.0,
-            actuator_jitter: 0.0,
-            seed: None,
+            actuator_jitter,
+            seed,
         };
         self.closed_loop.delay =
             delay::delay(Some(&table), self.step).map_err(|(field, reason)| {
@@ -425,9 +438,14 @@ impl Scenario {
                     reason,
                 }
             })?;
-        self.modified = Some(format!(
-            "delay set to {sensor} s (sensor), {actuator} s (actuator)"
-        ));
+        self.modified = Some(if actuator_jitter > 0.0 {
+            format!(
+                "delay set to {sensor} s (sensor), {actuator} s (actuator) and up to \
+                 {actuator_jitter} s of actuator jitter"
+            )
+        } else {
+            format!("delay set to {sensor} s (sensor), {actuator} s (actuator)")
+        });
         Ok(self)
     }
 

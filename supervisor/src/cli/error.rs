@@ -53,4 +53,7 @@ pub enum CliError {
     /// A benchmark failed.
     #[error("bench: {0}")]
     Bench(#[from] Box<crate::tools::bench::BenchError>),
+    /// The real-time study failed.
+    #[error("realtime-study: {0}")]
+    RealtimeStudy(#[from] Box<crate::tools::realtime_study::StudyError>),
 }

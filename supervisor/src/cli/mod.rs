@@ -23,6 +23,7 @@ mod error;
 pub mod monitor;
 mod options;
 pub mod plot;
+pub mod realtime_study;
 pub mod replay;
 pub mod run;
 pub mod studies;
@@ -59,6 +60,10 @@ pub enum Command {
     /// Sensitivity studies (Appendix B): plant mass off, noise on the controller's model, and
     /// sensor or actuator dead time; a Markdown table of the outcomes.
     Sensitivity(studies::SensitivityArgs),
+    /// Real timing against its seeded model: every controller in real time at several rates,
+    /// loads and layouts, then the lock-step with the seeded `[delay]` jitter fitted to each
+    /// run's measured command delays; a Markdown and a CSV table.
+    RealtimeStudy(realtime_study::RealtimeStudyArgs),
     /// Turn a binary trace (trace.bin) back into trace.csv and summary.json, or check it against
     /// a rerun of its scenario.
     Replay(replay::ReplayArgs),
@@ -94,6 +99,7 @@ pub fn execute(cli: Cli, stdout: &mut dyn Write) -> Result<(), CliError> {
         Command::Compare(args) => studies::compare(args, stdout),
         Command::Results(args) => studies::results(args, stdout),
         Command::Sensitivity(args) => studies::sensitivity(args, stdout),
+        Command::RealtimeStudy(args) => realtime_study::realtime_study(args, stdout),
         Command::Bench(args) => bench::bench(args, stdout),
         Command::PlantProcess(args) => child::child(args, runtime::wire::Role::Plant),
         Command::ControllerProcess(args) => child::child(args, runtime::wire::Role::Controller),

@@ -11,6 +11,7 @@
 pub mod bench;
 pub mod compare;
 pub mod plot;
+pub mod realtime_study;
 pub mod results;
 pub mod runner;
 pub mod sensitivity;

@@ -1,0 +1,471 @@
+//! `supervisor realtime-study`: what the machine's own timing does to the adaptive allocation,
+//! and whether the seeded jitter model of `[delay]` predicts it.
+//!
+//! Every case runs in real time (`run --realtime`, [`simulation::realtime`]) through three
+//! processes, for each controller, rate, load and layout asked: the machine idle, a CPU hog on
+//! every core (busy threads of this process, at the scheduler's normal priority), or a monitor
+//! attached (`supervisor monitor --csv`, reading every row); the plant and the controller on one
+//! core (`pair`) or wherever the scheduler puts them (`free`). Each run's command delays are then
+//! fitted by the seeded model (an actuator delay of n steps plus a uniform jitter of 0..=j
+//! steps: n the shortest delay measured, j from the mean, n + j/2 = mean) and the case rerun
+//! with it in the deterministic lock-step. The table sets the two side by side.
+//!
+//! The delay-aware law is the adaptive law told one control period of loop delay
+//! (`adaptive.loop_delay`): a real-time loop's command lands at the earliest one plant step
+//! late when it misses its step's budget, and the law needs a whole number of periods.
+
+use super::runner::Runner;
+use controller::ControllerKind;
+use runtime::channel::WaitStrategy;
+use runtime::monitor::MonitorPublisher;
+use runtime::supervisor::{Layout, MultiOptions, run_multi};
+use simulation::realtime::CommandTimingSummary;
+use simulation::run::{Observer, Outputs, RunError};
+use simulation::scenario::Scenario;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+
+/// Why the study failed.
+#[derive(Debug, thiserror::Error)]
+pub enum StudyError {
+    /// A scenario could not be read or changed.
+    #[error(transparent)]
+    Scenario(#[from] Box<simulation::scenario::ScenarioError>),
+    /// A run failed to start or to write its outputs (a run that stopped is a row, not this).
+    #[error("{case}: {source}")]
+    Run {
+        /// Which case.
+        case: String,
+        /// Why.
+        source: Box<RunError>,
+    },
+    /// The report or a table could not be written.
+    #[error("{path}: {source}")]
+    Write {
+        /// The file.
+        path: String,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// A monitor could not be started.
+    #[error("cannot start the monitor: {0}")]
+    Monitor(std::io::Error),
+}
+
+/// The machine's load during a run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Load {
+    /// Nothing else of this study runs.
+    Idle,
+    /// A busy thread on every core.
+    Hog,
+    /// A monitor process attached, reading every row.
+    Monitor,
+}
+
+impl Load {
+    /// Parses `idle`, `hog` or `monitor`.
+    pub fn parse(text: &str) -> Option<Self> {
+        match text {
+            "idle" => Some(Self::Idle),
+            "hog" => Some(Self::Hog),
+            "monitor" => Some(Self::Monitor),
+            _ => None,
+        }
+    }
+
+    /// The text [`Self::parse`] reads.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Idle => "idle",
+            Self::Hog => "hog",
+            Self::Monitor => "monitor",
+        }
+    }
+}
+
+/// A controller of the study: the kind and whether the adaptive law is told one period of
+/// loop delay.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StudyController {
+    /// The controller.
+    pub kind: ControllerKind,
+    /// The adaptive law told one control period of loop delay.
+    pub delay_aware: bool,
+}
+
+impl StudyController {
+    /// Parses a controller name, or `adaptive_delay_aware`.
+    pub fn parse(text: &str) -> Option<Self> {
+        if text == "adaptive_delay_aware" {
+            return Some(Self {
+                kind: ControllerKind::Adaptive,
+                delay_aware: true,
+            });
+        }
+        ControllerKind::from_name(text).map(|kind| Self {
+            kind,
+            delay_aware: false,
+        })
+    }
+
+    /// The name [`Self::parse`] reads.
+    pub fn name(&self) -> String {
+        if self.delay_aware {
+            "adaptive_delay_aware".into()
+        } else {
+            self.kind.name().to_string()
+        }
+    }
+}
+
+/// What the study runs.
+#[derive(Debug, Clone)]
+pub struct Plan {
+    /// Scenario files.
+    pub scenarios: Vec<PathBuf>,
+    /// Controllers.
+    pub controllers: Vec<StudyController>,
+    /// Rates (simulated seconds per wall second).
+    pub rates: Vec<f64>,
+    /// Loads.
+    pub loads: Vec<Load>,
+    /// Layouts.
+    pub layouts: Vec<Layout>,
+    /// The supervisor executable (the children's program and the monitor's).
+    pub program: PathBuf,
+    /// Output directory.
+    pub out: PathBuf,
+}
+
+/// One row of the study.
+#[derive(Debug, Clone)]
+struct Row {
+    case: String,
+    controller: String,
+    rate: f64,
+    load: Load,
+    layout: Layout,
+    completed: bool,
+    spun: bool,
+    yaw_rate_rms_error: f64,
+    timing: Option<CommandTimingSummary>,
+    fit: Option<(u64, u64)>,
+    fitted_spun: Option<bool>,
+    fitted_rms: Option<f64>,
+}
+
+/// The seeded model's fit of a measured delay distribution: (n, j) steps, n the shortest delay,
+/// n + j/2 the mean.
+pub fn fit(t: &CommandTimingSummary) -> Option<(u64, u64)> {
+    let n = t.delay_steps_histogram.iter().position(|&c| c > 0)? as u64;
+    let max = t.delay_steps_max.unwrap_or(n);
+    let j = (2.0 * (t.delay_steps_mean - n as f64)).round().max(0.0) as u64;
+    Some((n, j.min(max - n)))
+}
+
+/// Busy threads, one per core, until dropped.
+struct Hog {
+    stop: Arc<AtomicBool>,
+    threads: Vec<std::thread::JoinHandle<()>>,
+}
+
+impl Hog {
+    fn start() -> Self {
+        let stop = Arc::new(AtomicBool::new(false));
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let threads = (0..cores)
+            .map(|_| {
+                let stop = stop.clone();
+                std::thread::spawn(move || {
+                    let mut x = 1u64;
+                    while !stop.load(Ordering::Relaxed) {
+                        x = x.wrapping_mul(6364136223846793005).wrapping_add(1);
+                        std::hint::black_box(x);
+                    }
+                })
+            })
+            .collect();
+        Self { stop, threads }
+    }
+}
+
+impl Drop for Hog {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::Relaxed);
+        for t in self.threads.drain(..) {
+            let _ = t.join();
+        }
+    }
+}
+
+fn real_time_run(
+    plan: &Plan,
+    scenario: &Scenario,
+    rate: f64,
+    load: Load,
+    layout: Layout,
+    out: &Path,
+) -> Result<simulation::run::RunReport, RunError> {
+    let options = MultiOptions {
+        wait: WaitStrategy::YieldThenBlock(Duration::from_micros(200)),
+        timeout: Duration::from_secs(10),
+        program: plan.program.clone(),
+        layout,
+        realtime: Some(rate),
+    };
+    let controls = super::super::cli::controls::shared().clone();
+    let _hog = (load == Load::Hog).then(Hog::start);
+    let mut publisher = (load == Load::Monitor)
+        .then(|| MonitorPublisher::open(scenario, out).ok())
+        .flatten();
+    let mut monitor = match (&publisher, load) {
+        (Some(_), Load::Monitor) => std::process::Command::new(&plan.program)
+            .arg("monitor")
+            .arg("--out")
+            .arg(out)
+            .arg("--csv")
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .ok(),
+        _ => None,
+    };
+    if monitor.is_some() {
+        // Give the monitor its moment to attach before the run starts.
+        std::thread::sleep(Duration::from_millis(300));
+    }
+    let observer: &mut dyn Observer = match &mut publisher {
+        Some(p) => p,
+        None => &mut (),
+    };
+    let report = run_multi(
+        scenario,
+        out,
+        &options,
+        &controls,
+        observer,
+        Outputs::WithoutBinary,
+    );
+    if let Some(m) = &mut monitor {
+        let _ = m.kill();
+        let _ = m.wait();
+    }
+    report
+}
+
+/// Runs the plan; writes `realtime_study.md` and `realtime_study.csv` into its output
+/// directory and the Markdown table to `w`.
+pub fn study(plan: &Plan, w: &mut dyn Write) -> Result<(), StudyError> {
+    let mut rows = Vec::new();
+    for file in &plan.scenarios {
+        let base = Scenario::from_file(file).map_err(Box::new)?;
+        for c in &plan.controllers {
+            let mut scenario = base.clone().with_controller(c.kind).map_err(Box::new)?;
+            if c.delay_aware
+                && let Some(l) = &mut scenario.closed_loop.loaded
+            {
+                l.config.adaptive.loop_delay = l.config.period;
+                scenario.modified = Some("the adaptive law told one period of loop delay".into());
+            }
+            for &rate in &plan.rates {
+                for &load in &plan.loads {
+                    for &layout in &plan.layouts {
+                        let name = format!(
+                            "{}/{}/rate_{rate}_{}_{}",
+                            base.name,
+                            c.name(),
+                            load.name(),
+                            layout.name()
+                        );
+                        let out = plan.out.join(&name);
+                        let report = real_time_run(plan, &scenario, rate, load, layout, &out);
+                        let (completed, spun, rms, timing) =
+                            match &report {
+                                Ok(r) => (
+                                    true,
+                                    r.summary.spun,
+                                    r.summary.yaw_rate_rms_error,
+                                    r.summary.command_timing.clone(),
+                                ),
+                                Err(RunError::Step { .. }) => {
+                                    let s: serde_json::Value =
+                                        std::fs::read_to_string(out.join("summary.json"))
+                                            .ok()
+                                            .and_then(|t| serde_json::from_str(&t).ok())
+                                            .unwrap_or_default();
+                                    (
+                                        false,
+                                        s["spun"].as_bool().unwrap_or(false),
+                                        s["yaw_rate_rms_error"].as_f64().unwrap_or(f64::NAN),
+                                        None,
+                                    )
+                                }
+                                Err(_) => {
+                                    return Err(StudyError::Run {
+                                        case: name,
+                                        source: Box::new(report.err().unwrap_or_else(|| {
+                                            unreachable!("an error was matched")
+                                        })),
+                                    });
+                                }
+                            };
+                        let fitted = timing.as_ref().and_then(fit);
+                        let (fitted_spun, fitted_rms) = match fitted {
+                            Some((n, j)) => {
+                                let h = scenario.step;
+                                let seeded = scenario
+                                    .clone()
+                                    .with_jittery_actuator(0.0, n as f64 * h, j as f64 * h, Some(1))
+                                    .map_err(Box::new)?;
+                                match Runner::InProcess.run(&seeded, &out.join("seeded")) {
+                                    Ok(r) => {
+                                        (Some(r.summary.spun), Some(r.summary.yaw_rate_rms_error))
+                                    }
+                                    Err(_) => (None, None),
+                                }
+                            }
+                            None => (None, None),
+                        };
+                        eprintln!("{name}: rms {rms:.4}, spun {spun}");
+                        rows.push(Row {
+                            case: base.name.clone(),
+                            controller: c.name(),
+                            rate,
+                            load,
+                            layout,
+                            completed,
+                            spun,
+                            yaw_rate_rms_error: rms,
+                            timing,
+                            fit: fitted,
+                            fitted_spun,
+                            fitted_rms,
+                        });
+                    }
+                }
+            }
+        }
+    }
+    let md = markdown(&rows);
+    let csv = csv_text(&rows);
+    std::fs::create_dir_all(&plan.out).map_err(|source| StudyError::Write {
+        path: plan.out.display().to_string(),
+        source,
+    })?;
+    for (file, text) in [("realtime_study.md", &md), ("realtime_study.csv", &csv)] {
+        let path = plan.out.join(file);
+        std::fs::write(&path, text).map_err(|source| StudyError::Write {
+            path: path.display().to_string(),
+            source,
+        })?;
+    }
+    let _ = w.write_all(md.as_bytes());
+    Ok(())
+}
+
+fn opt<T: std::fmt::Display>(v: Option<T>) -> String {
+    v.map_or("-".into(), |v| v.to_string())
+}
+
+fn markdown(rows: &[Row]) -> String {
+    let mut s = String::from(
+        "| case | controller | rate | load | layout | yaw-rate RMS [rad/s] | spun | delay p50/p99/max [steps] | mean | never arrived | overruns | seeded fit n + 0..=j | seeded RMS | seeded spun |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for r in rows {
+        let t = r.timing.as_ref();
+        s.push_str(&format!(
+            "| {} | {} | {} | {} | {} | {:.4}{} | {} | {}/{}/{} | {} | {} | {} | {} | {} | {} |\n",
+            r.case,
+            r.controller,
+            r.rate,
+            r.load.name(),
+            r.layout.name(),
+            r.yaw_rate_rms_error,
+            if r.completed { "" } else { " (stopped)" },
+            r.spun,
+            opt(t.and_then(|t| t.delay_steps_p50)),
+            opt(t.and_then(|t| t.delay_steps_p99)),
+            opt(t.and_then(|t| t.delay_steps_max)),
+            t.map_or("-".into(), |t| format!("{:.2}", t.delay_steps_mean)),
+            t.map_or("-".into(), |t| format!(
+                "{:.0} %",
+                100.0 * t.commands_never_arrived as f64 / t.control_periods.max(1) as f64
+            )),
+            opt(t.map(|t| t.overruns)),
+            r.fit.map_or("-".into(), |(n, j)| format!("{n} + 0..={j}")),
+            r.fitted_rms.map_or("-".into(), |v| format!("{v:.4}")),
+            opt(r.fitted_spun),
+        ));
+    }
+    s
+}
+
+fn csv_text(rows: &[Row]) -> String {
+    let mut s = String::from(
+        "case,controller,rate,load,layout,completed,spun,yaw_rate_rms_error,delay_p50,delay_p99,delay_max,delay_mean,commands_never_arrived,control_periods,overruns,fit_n,fit_j,seeded_yaw_rate_rms_error,seeded_spun\n",
+    );
+    for r in rows {
+        let t = r.timing.as_ref();
+        s.push_str(&format!(
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            r.case,
+            r.controller,
+            r.rate,
+            r.load.name(),
+            r.layout.name(),
+            r.completed,
+            r.spun,
+            r.yaw_rate_rms_error,
+            opt(t.and_then(|t| t.delay_steps_p50)),
+            opt(t.and_then(|t| t.delay_steps_p99)),
+            opt(t.and_then(|t| t.delay_steps_max)),
+            opt(t.map(|t| t.delay_steps_mean)),
+            opt(t.map(|t| t.commands_never_arrived)),
+            opt(t.map(|t| t.control_periods)),
+            opt(t.map(|t| t.overruns)),
+            opt(r.fit.map(|f| f.0)),
+            opt(r.fit.map(|f| f.1)),
+            opt(r.fitted_rms),
+            opt(r.fitted_spun),
+        ));
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn summary(histogram: Vec<u64>, mean: f64, max: u64) -> CommandTimingSummary {
+        CommandTimingSummary {
+            control_periods: 10,
+            commands_acted: histogram.iter().sum(),
+            commands_superseded: 0,
+            commands_never_arrived: 0,
+            delay_steps_mean: mean,
+            delay_steps_p50: Some(0),
+            delay_steps_p99: Some(max),
+            delay_steps_max: Some(max),
+            delay_steps_histogram: histogram,
+            overruns: 0,
+            max_overrun_late_s: 0.0,
+        }
+    }
+
+    #[test]
+    fn the_seeded_fit_matches_the_shortest_delay_and_the_mean() {
+        // Delays 1, 1, 3: n = 1, mean 5/3 = n + j/2 → j = round(4/3) = 1.
+        assert_eq!(fit(&summary(vec![0, 2, 0, 1], 5.0 / 3.0, 3)), Some((1, 1)));
+        // All on time: no jitter.
+        assert_eq!(fit(&summary(vec![7], 0.0, 0)), Some((0, 0)));
+        // Never more jitter than the longest delay measured.
+        assert_eq!(fit(&summary(vec![9, 0, 1], 2.0, 2)), Some((0, 2)));
+        // Nothing acted: nothing to fit.
+        assert_eq!(fit(&summary(vec![], 0.0, 0)), None);
+    }
+}
