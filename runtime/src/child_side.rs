@@ -86,7 +86,7 @@ pub enum ChildError {
     #[error(transparent)]
     Build(#[from] BuildError),
     /// A sample broke the lock-step (another step's, an unknown kind).
-    #[error("lock-step broken: {0}")]
+    #[error("the wire protocol was broken: {0}")]
     Protocol(String),
 }
 

@@ -192,7 +192,7 @@ pub fn plant_main(o: &ChildOptions) -> Result<(), ChildError> {
         record.handoff_ns = handoff_ns;
         // Replaying a real-time run's timing: what it decided at this step, as that run recorded.
         if let Some(t) = plant.timing() {
-            record.set_timing(2, &t, false);
+            record.set_timing(TIMED_BY_THE_LOG, &t, false);
         }
         record.truth = plant.truth();
         match stepped {
@@ -208,7 +208,11 @@ pub fn plant_main(o: &ChildOptions) -> Result<(), ChildError> {
                     records.send_quietly(record)?;
                 }
             }
-            Err(err @ (PlantStepError::Plant(_) | PlantStepError::Command(_))) => {
+            Err(
+                err @ (PlantStepError::Plant(_)
+                | PlantStepError::Command(_)
+                | PlantStepError::Replayed(_)),
+            ) => {
                 // The supervisor records the failure and ends the run: wait for its stop.
                 record.kind = Kind::Failed.to_wire();
                 record.set_message(&err.to_string());
@@ -241,22 +245,37 @@ struct Ports<'a> {
 }
 
 /// Waits until `t` on the wall clock: sleeps while more than 300 µs are left (the kernel's
-/// timer slack is about 50 µs), then yields the core (to the controller, on the pair's core)
-/// until it is time.
-fn wait_until(t: Instant) {
+/// timer slack is about 50 µs), in naps of at most [`crate::channel::LIVENESS_PERIOD`] with
+/// `between` called after each (a stop, a dead peer: a slow rate must not make them wait a whole
+/// step), then yields the core (to the controller, on the pair's core) until it is time.
+/// Returns true if `between` said to stop.
+fn wait_until(
+    t: Instant,
+    between: &mut impl FnMut() -> Result<bool, ChildError>,
+) -> Result<bool, ChildError> {
     loop {
         let now = Instant::now();
         if now >= t {
-            return;
+            return Ok(false);
         }
         let left = t - now;
         if left > Duration::from_micros(300) {
-            std::thread::sleep(left - Duration::from_micros(200));
+            let nap = (left - Duration::from_micros(200)).min(crate::channel::LIVENESS_PERIOD);
+            std::thread::sleep(nap);
+            if nap == crate::channel::LIVENESS_PERIOD && between()? {
+                return Ok(true);
+            }
         } else {
             std::thread::yield_now();
         }
     }
 }
+
+/// Whether the record says the wall clock decided its step (a real-time run), or the replay of
+/// a real-time run's log did.
+const TIMED_BY_THE_CLOCK: u32 = 1;
+/// See [`TIMED_BY_THE_CLOCK`].
+const TIMED_BY_THE_LOG: u32 = 2;
 
 /// The real-time loop (`--realtime <rate>`, [`simulation::realtime`]): step k's wall budget is
 /// [w_k, w_k+1), w_k = t_k / rate after the start; the plant sends the measurement at w_k, takes
@@ -285,8 +304,15 @@ fn realtime(
     let mut sequence = 0u64;
     let mut next_check = Instant::now() + crate::channel::LIVENESS_PERIOD;
     // When the oldest measurement still unanswered was sent: a live controller silent for
-    // longer than the timeout is hung.
+    // longer than the timeout (on the run's clock: a pause does not count) is hung.
     let mut unanswered_since: Option<Instant> = None;
+    // A failure that the supervisor learns from the plant's last record, naming its cause.
+    let abort = |record: &mut RecordSample, e: ChildError| {
+        record.kind = Kind::Aborted.to_wire();
+        record.set_message(&e.to_string());
+        let _ = p.records.send(*record);
+        e
+    };
     loop {
         let k = schedule.next_step();
         let asked = Instant::now();
@@ -298,8 +324,12 @@ fn realtime(
                 Granted::Through(_) => {
                     let g = grants.wait_beyond(k, p.node, p.wait, p.supervisor)?;
                     // The clock stood still while the window was closed.
+                    let waited = asked.elapsed();
                     if let Some(o) = origin.as_mut() {
-                        *o += asked.elapsed();
+                        *o += waited;
+                    }
+                    if let Some(u) = unanswered_since.as_mut() {
+                        *u += waited;
                     }
                     g
                 }
@@ -310,13 +340,18 @@ fn realtime(
             stop_controller()?;
             return Ok(());
         }
+        let mut stop_asked = || Ok(matches!(grants.poll()?, Granted::Stop));
         let origin = *origin.get_or_insert_with(Instant::now);
         let start = origin + wall(k);
         let deadline = origin + wall(k + 1);
-        wait_until(start);
+        if wait_until(start, &mut stop_asked)? {
+            stop_controller()?;
+            return Ok(());
+        }
         let began = Instant::now();
         let late = began - start;
         let request = schedule.next_request();
+        record.set_request(&request);
         if let Some((m, driver)) = plant.sense(&request) {
             p.measurement.send(MeasurementSample {
                 step: request.step,
@@ -327,9 +362,44 @@ fn realtime(
             })?;
             unanswered_since.get_or_insert(began);
         }
-        wait_until(deadline);
-        // No wait is on the controller, so its liveness is checked here, every 50 ms.
+        if wait_until(deadline, &mut stop_asked)? {
+            stop_controller()?;
+            return Ok(());
+        }
+        // Every command that has arrived, in order; the newest acts.
+        let mut arrived = Arrivals::NONE;
+        let mut newest = None;
+        while let Some(c) = p.commands.try_receive()? {
+            let broken = if c.sequence != sequence {
+                Some(format!(
+                    "command {} of the controller arrived after command {}: one was lost",
+                    c.sequence,
+                    sequence.wrapping_sub(1)
+                ))
+            } else if c.step > request.step
+                || !c.step.is_multiple_of(ratio)
+                || !arrived.add(c.step / ratio)
+            {
+                Some(format!(
+                    "a command for the measurement of step {} at step {} (control ratio \
+                     {ratio}, {} commands already arrived at this step)",
+                    c.step, request.step, arrived.count
+                ))
+            } else {
+                None
+            };
+            if let Some(why) = broken {
+                return Err(abort(&mut record, ChildError::Protocol(why)));
+            }
+            sequence += 1;
+            newest = Some(c);
+        }
         let now = Instant::now();
+        if newest.is_some() {
+            // Answered: a new measurement starts the wait for the next answer.
+            unanswered_since = None;
+        }
+        // No wait is on the controller, so its liveness is checked here, every 50 ms.
         if now >= next_check {
             next_check = now + crate::channel::LIVENESS_PERIOD;
             let alive = crate::liveness::check(p.node, &[p.controller, p.supervisor]);
@@ -349,45 +419,14 @@ fn realtime(
                 Ok(()) => None,
             };
             if let Some(e) = failed {
-                record.set_request(&request);
-                record.kind = Kind::Aborted.to_wire();
-                record.set_message(&e.to_string());
-                let _ = p.records.send(record);
-                return Err(e);
+                return Err(abort(&mut record, e));
             }
-        }
-        let mut arrived = Arrivals::NONE;
-        let mut newest = None;
-        while let Some(c) = p.commands.try_receive()? {
-            if c.sequence != sequence {
-                return Err(ChildError::Protocol(format!(
-                    "command {} of the controller arrived after command {}: one was lost",
-                    c.sequence,
-                    sequence.wrapping_sub(1)
-                )));
-            }
-            sequence += 1;
-            if c.step > request.step
-                || !c.step.is_multiple_of(ratio)
-                || !arrived.add(c.step / ratio)
-            {
-                return Err(ChildError::Protocol(format!(
-                    "a command for the measurement of step {} at step {} (control ratio {ratio})",
-                    c.step, request.step
-                )));
-            }
-            newest = Some(c);
-        }
-        if newest.is_some() {
-            // Answered: a new measurement starts the wait for the next answer.
-            unanswered_since = None;
         }
         let held = match newest {
             Some(c) => plant.hold::<ChildError>(&request, c.step, c.input, c.telemetry),
             None => Ok(()),
         };
         let stepped = held.and_then(|()| plant.actuate::<ChildError>());
-        record.set_request(&request);
         record.telemetry = plant.telemetry();
         record.handoff_ns = 0;
         let timing = StepTiming {
@@ -396,7 +435,7 @@ fn realtime(
             late_ns: Some(late.as_nanos() as u64),
             overrun_ns: None,
         };
-        record.set_timing(1, &timing, began > deadline);
+        record.set_timing(TIMED_BY_THE_CLOCK, &timing, began > deadline);
         record.truth = plant.truth();
         match stepped {
             Ok(()) => {

@@ -56,8 +56,13 @@ pub const HELLO: Service<Hello> = Service::new("hello");
 pub const GRANT: Service<GrantSample> = Service::new("grant");
 /// The measurement before a control step (plant → controller).
 pub const MEASUREMENT: Service<MeasurementSample> = Service::new("measurement");
-/// The command for a control step (controller → plant).
-pub const COMMAND: Service<CommandSample> = Service::new("command");
+/// The command for a control step (controller → plant): lossless, because in a real-time run
+/// the plant takes every command as it comes, and a lost one would be a computation the log could
+/// not replay. The plant takes them all at every step, and a controller answers only measurements
+/// newer than its last, so a step finds at most a few (one sent late, the answers to the newest
+/// measurement and to the step's own): the queue holds [`simulation::realtime::MAX_ARRIVALS`].
+pub const COMMAND: Service<CommandSample> =
+    Service::lossless("command", simulation::realtime::MAX_ARRIVALS);
 /// The longest step window the supervisor grants: the record queue's length. Long enough that
 /// the supervisor drains it in batches, short enough (0.7 MB of shared memory) to stay in cache.
 pub const RECORD_QUEUE: usize = 512;

@@ -141,7 +141,7 @@ pub enum RuntimeError {
     #[error("{0}")]
     Peer(#[from] RecvError),
     /// The lock-step was broken (a sample for another step, an unknown role or kind).
-    #[error("lock-step broken: {0}")]
+    #[error("the wire protocol was broken: {0}")]
     Protocol(String),
     /// The plant process could not go on and said why (its controller died or hung).
     #[error("{0}")]

@@ -30,6 +30,7 @@
 use controller::{DriverRequest, Telemetry};
 use iceoryx2::prelude::ZeroCopySend;
 use plant::{Effectiveness, PlantInput, SensorMeasurement, TruthState};
+use simulation::realtime::MAX_ARRIVALS;
 use simulation::record::trace::LOOP_COLUMNS;
 use simulation::step::{Secrets, StepRequest};
 
@@ -253,10 +254,13 @@ pub struct RecordSample {
     pub acting_measurement_step: u64,
     /// The acting command's delay d = a − m \[steps\].
     pub acting_delay: u64,
-    /// The control period of the newest command that arrived at this step.
-    pub arrived_newest: u64,
-    /// Bit i: the command of control period `arrived_newest − i` arrived at this step (0: none).
-    pub arrived_mask: u64,
+    /// How many commands arrived at this step (at most [`MAX_ARRIVALS`]).
+    pub arrived_count: u32,
+    /// Always 0: fills the 4 bytes before the 8-byte-aligned `arrived`.
+    pub reserved_timing: u32,
+    /// The control periods of the commands that arrived at this step, oldest first, in
+    /// `arrived[..arrived_count]`.
+    pub arrived: [u64; MAX_ARRIVALS],
     /// How late the step started against its schedule on the wall clock \[ns\].
     pub late_ns: u64,
     /// The error, UTF-8, when `kind` is [`Kind::Failed`] or [`Kind::Aborted`].
@@ -282,8 +286,9 @@ impl Default for RecordSample {
             overrun: 0,
             acting_measurement_step: NO_COMMAND,
             acting_delay: 0,
-            arrived_newest: 0,
-            arrived_mask: 0,
+            arrived_count: 0,
+            reserved_timing: 0,
+            arrived: [0; MAX_ARRIVALS],
             late_ns: 0,
             message: [0; MESSAGE_LEN],
         }
@@ -308,8 +313,8 @@ impl RecordSample {
         let acting = t.acting.unwrap_or_default();
         self.acting_measurement_step = t.acting.map_or(NO_COMMAND, |a| a.measurement_step);
         self.acting_delay = acting.delay;
-        self.arrived_newest = t.arrived.newest;
-        self.arrived_mask = t.arrived.mask;
+        self.arrived_count = t.arrived.count;
+        self.arrived = t.arrived.periods;
         let overran = overrun || t.overrun_ns.is_some();
         self.overrun = u32::from(overran);
         self.late_ns = t.late_ns.or(t.overrun_ns).unwrap_or(0);
@@ -325,8 +330,8 @@ impl RecordSample {
                 delay: self.acting_delay,
             }),
             arrived: Arrivals {
-                newest: self.arrived_newest,
-                mask: self.arrived_mask,
+                count: self.arrived_count.min(MAX_ARRIVALS as u32),
+                periods: self.arrived,
             },
             late_ns: (self.timed == 1).then_some(self.late_ns),
             overrun_ns: (self.overrun == 1).then_some(self.late_ns),

@@ -39,7 +39,9 @@ impl Stepper for InProcess {
         match stepped {
             Ok(()) => Ok((self.plant.truth(), self.plant.telemetry())),
             Err(PlantStepError::Plant(e)) => Err(StepFailed::Plant(e.to_string())),
-            Err(PlantStepError::Command(m)) => Err(StepFailed::Plant(m)),
+            Err(PlantStepError::Command(m) | PlantStepError::Replayed(m)) => {
+                Err(StepFailed::Plant(m))
+            }
             Err(PlantStepError::Controller(never)) => match never {},
         }
     }

@@ -27,6 +27,9 @@ pub enum PlantStepError<E> {
     /// The controller's command holds a value that is not finite (the message names it); the
     /// model is not stepped with it.
     Command(String),
+    /// The recording this run replays stopped at this step, for this reason (a Ctrl-C, a
+    /// process that died): the rerun stops there too.
+    Replayed(String),
 }
 
 impl<E: std::fmt::Display> std::fmt::Display for PlantStepError<E> {
@@ -34,7 +37,7 @@ impl<E: std::fmt::Display> std::fmt::Display for PlantStepError<E> {
         match self {
             Self::Controller(e) => e.fmt(f),
             Self::Plant(e) => e.fmt(f),
-            Self::Command(m) => f.write_str(m),
+            Self::Command(m) | Self::Replayed(m) => f.write_str(m),
         }
     }
 }
@@ -68,6 +71,8 @@ pub struct PlantSide {
     replay: Option<Replay>,
     /// What timing decided at the last step (in a replay).
     timing: StepTiming,
+    /// Where the recording this run replays stopped, and why.
+    stop: Option<(u64, String)>,
 }
 
 /// A command computed in the replay of a real-time run, waiting for its logged arrival.
@@ -124,6 +129,7 @@ impl PlantSide {
             acting: None,
             replay,
             timing: StepTiming::default(),
+            stop: scenario.replayed_stop.clone(),
         })
     }
 
@@ -205,6 +211,11 @@ impl PlantSide {
         request: &StepRequest,
         control: impl FnOnce(&SensorMeasurement, &DriverRequest) -> Result<(PlantInput, Telemetry), E>,
     ) -> Result<(), PlantStepError<E>> {
+        if let Some((step, reason)) = &self.stop
+            && *step == request.step
+        {
+            return Err(PlantStepError::Replayed(reason.clone()));
+        }
         let sensed = self.sense(request);
         let Some(replay) = &mut self.replay else {
             if let Some((measurement, driver)) = sensed {

@@ -82,6 +82,17 @@ pub enum ReplayError {
         /// Why the log was refused.
         source: Box<crate::realtime::files::LogError>,
     },
+    /// The command log beside the recording is missing, another run's, or beside a lock-step
+    /// recording.
+    #[error("{trace}: {reason} (in {dir})")]
+    LogMismatch {
+        /// The binary trace, as named by the user.
+        trace: String,
+        /// The directory of the recording.
+        dir: String,
+        /// What is wrong.
+        reason: String,
+    },
     /// A record holds what no run of the scenario can produce.
     #[error("{trace}: {record} is not what a run of its scenario records: {reason}")]
     Invalid {
@@ -275,6 +286,8 @@ struct Items<'a> {
     schedule: Schedule<'a>,
     /// Step records so far.
     steps: u64,
+    /// A real-time run's log digests, from its timing record.
+    timing: Option<crate::realtime::files::LogDigests>,
 }
 
 impl<'a> Items<'a> {
@@ -284,6 +297,7 @@ impl<'a> Items<'a> {
             scenario,
             schedule: Schedule::new(scenario),
             steps: 0,
+            timing: None,
         }
     }
 
@@ -300,13 +314,36 @@ impl<'a> Items<'a> {
     }
 
     fn next(&mut self) -> Result<Item, ReplayError> {
-        let index = self.reader.index();
-        let Some(record) = self.reader.next_record()? else {
-            return Err(self.invalid(
-                format!("record {index}"),
-                "it follows the end record".into(),
-            ));
-        };
+        loop {
+            let index = self.reader.index();
+            let Some(record) = self.reader.next_record()? else {
+                return Err(self.invalid(
+                    format!("record {index}"),
+                    "it follows the end record".into(),
+                ));
+            };
+            match record {
+                Record::Timing { commands, overruns } => {
+                    if self.timing.is_some() {
+                        return Err(self
+                            .invalid(format!("record {index}"), "a second timing record".into()));
+                    }
+                    self.timing = Some((commands, overruns));
+                }
+                Record::End { .. } | Record::Initial(_) | Record::Step { .. }
+                    if self.timing.is_some() && !matches!(record, Record::End { .. }) =>
+                {
+                    return Err(self.invalid(
+                        format!("record {index}"),
+                        "only the end record may follow the timing record".into(),
+                    ));
+                }
+                record => return self.item(index, record),
+            }
+        }
+    }
+
+    fn item(&mut self, index: u64, record: Record) -> Result<Item, ReplayError> {
         let planned = self.scenario.steps;
         match record {
             Record::Initial(_) => {
@@ -346,6 +383,10 @@ impl<'a> Items<'a> {
                 self.steps += 1;
                 Ok(Item::Step(request, truth, telemetry))
             }
+            Record::Timing { .. } => Err(self.invalid(
+                format!("record {index}"),
+                "a timing record out of place".into(),
+            )),
             Record::End { completed, error } => {
                 let steps = self.steps;
                 let fault = match (completed, &error) {
@@ -444,27 +485,69 @@ fn open(bin: &Path) -> Result<(Scenario, BinaryReader), ReplayError> {
             ),
         });
     }
-    // A real-time run's command log beside the recording: its rerun replays that timing.
-    let mut scenario = scenario;
-    if let Some(dir) = bin.parent()
-        && crate::realtime::files::present(dir)
-    {
-        let log = crate::realtime::files::read(dir, &scenario).map_err(|e| ReplayError::Log {
-            trace: trace.clone(),
-            source: Box::new(e),
-        })?;
-        scenario.replayed_timing = Some(Box::new(log));
-    }
     Ok((scenario, reader))
+}
+
+/// What a whole pass over a recording found: the steps it holds, why it stopped (if it did),
+/// and a real-time run's log digests.
+struct Whole {
+    steps: u64,
+    stopped: Option<String>,
+    timing: Option<crate::realtime::files::LogDigests>,
+}
+
+/// Attaches the command log of a real-time recording (`commands.csv`, `overruns.csv` beside
+/// it) to its scenario, refusing a log that is missing, not the one the recording names, or
+/// beside a recording of the lock-step.
+fn attach_log(bin: &Path, scenario: &mut Scenario, whole: &Whole) -> Result<(), ReplayError> {
+    use crate::realtime::files;
+    let trace = bin.display().to_string();
+    let dir = bin.parent().unwrap_or(Path::new("."));
+    let log_error = |e| ReplayError::Log {
+        trace: trace.clone(),
+        source: Box::new(e),
+    };
+    let found = files::digests(dir).map_err(log_error)?;
+    let refuse = |reason: &str| ReplayError::LogMismatch {
+        trace: trace.clone(),
+        dir: dir.display().to_string(),
+        reason: reason.to_string(),
+    };
+    match (whole.timing, found) {
+        (None, None) => Ok(()),
+        (None, Some(_)) => Err(refuse(
+            "a command log lies beside a recording of the lock-step (remove commands.csv and \
+             overruns.csv, or replay the real-time run's own recording)",
+        )),
+        (Some(_), None) => Err(refuse(
+            "the recording is of a real-time run, and its command log (commands.csv, \
+             overruns.csv) is not beside it: copy it with the recording",
+        )),
+        (Some(recorded), Some(now)) if recorded != now => Err(refuse(
+            "the command log beside it is not the one the real-time run wrote (its digests \
+             differ): copy the run's own commands.csv and overruns.csv with the recording",
+        )),
+        (Some(_), Some(_)) => {
+            let log = files::read(dir, scenario, whole.steps).map_err(log_error)?;
+            scenario.replayed_timing = Some(Box::new(log));
+            Ok(())
+        }
+    }
 }
 
 /// The recording's scenario as a rerun in the lock-step runs it: rebuilt from the files the
 /// header names (refused when they changed since), with the command log of a real-time run
 /// beside the recording (`commands.csv`, `overruns.csv`) attached, so that the rerun replays its
-/// timing ([`crate::realtime`]) and writes its `trace.csv` and `summary.json` bit for bit.
-pub fn rerun_scenario(bin: &Path) -> Result<Scenario, ReplayError> {
-    check_whole(bin)?;
-    Ok(open(bin)?.0)
+/// timing ([`crate::realtime`]), and, for a recording that stopped, its stop: the rerun writes
+/// its `trace.csv` and `summary.json` bit for bit. The second value is why the recorded run
+/// stopped, if it did.
+pub fn rerun_scenario(bin: &Path) -> Result<(Scenario, Option<(u64, String)>), ReplayError> {
+    let whole = check_whole(bin)?;
+    let (mut scenario, _) = open(bin)?;
+    attach_log(bin, &mut scenario, &whole)?;
+    let stop = whole.stopped.clone().map(|reason| (whole.steps, reason));
+    scenario.replayed_stop = stop.clone();
+    Ok((scenario, stop))
 }
 
 /// The recording as the run loop's stepper: each step hands back the recorded truth and
@@ -531,14 +614,20 @@ impl Stepper for Recorded<'_> {
 
 /// Reads the whole recording once, checking every record; returns the steps it holds and its
 /// end record's error.
-fn check_whole(bin: &Path) -> Result<(u64, Option<String>), ReplayError> {
+fn check_whole(bin: &Path) -> Result<Whole, ReplayError> {
     let (scenario, reader) = open(bin)?;
     let mut items = Items::new(reader, &scenario);
     items.initial()?;
     loop {
         match items.next()? {
             Item::Step(..) => {}
-            Item::End(error) => return Ok((items.steps, error)),
+            Item::End(error) => {
+                return Ok(Whole {
+                    steps: items.steps,
+                    stopped: error,
+                    timing: items.timing,
+                });
+            }
         }
     }
 }
@@ -548,8 +637,10 @@ fn check_whole(bin: &Path) -> Result<(u64, Option<String>), ReplayError> {
 /// [`ReplayError::Incomplete`].
 pub fn to_csv(bin: &Path, out: &Path) -> Result<RunReport, ReplayError> {
     // First the whole file: a damaged one writes nothing.
-    let (steps, stopped) = check_whole(bin)?;
-    let (scenario, reader) = open(bin)?;
+    let whole = check_whole(bin)?;
+    let (mut scenario, reader) = open(bin)?;
+    attach_log(bin, &mut scenario, &whole)?;
+    let (steps, stopped) = (whole.steps, whole.stopped);
     let mut items = Items::new(reader, &scenario);
     let initial = items.initial()?;
     let mut recorded = Recorded {
@@ -611,8 +702,9 @@ pub fn to_csv(bin: &Path, out: &Path) -> Result<RunReport, ReplayError> {
 /// compares every step with the recording, bit for bit.
 pub fn check(bin: &Path) -> Result<Checked, ReplayError> {
     // First the whole file: damage is reported as such, before any rerun.
-    check_whole(bin)?;
-    let (scenario, reader) = open(bin)?;
+    let whole = check_whole(bin)?;
+    let (mut scenario, reader) = open(bin)?;
+    attach_log(bin, &mut scenario, &whole)?;
     let trace = bin.display().to_string();
     let mismatch = |at: String| ReplayError::Mismatch {
         trace: trace.clone(),

@@ -435,17 +435,24 @@ pub fn run_stepper(
         delay: spec.delay,
     };
     let mut summary = Summary::new(&facts, &extremes, &truth, done, rows, message, &closed);
-    // The command log, whatever the run's end: what timing decided up to there.
+    // The command log, whatever the run's end: what timing decided over the steps that ran.
+    if let Some(log) = &mut command_log {
+        log.truncate(done);
+    }
     let command_timing = command_log.as_ref().map(|log| log.summary());
     summary.command_timing = command_timing.clone();
-    if let Some(log) = &command_log
-        && let Err(e) = crate::realtime::files::write(out_dir, log)
-        && failure.is_none()
-    {
-        let message = e.to_string();
-        failure = Some((RunError::Log(e), message));
-        summary.completed = false;
-        summary.error = failure.as_ref().map(|(_, m)| m.clone());
+    let mut log_digests = None;
+    if let Some(log) = &command_log {
+        match crate::realtime::files::write(out_dir, log) {
+            Ok(d) => log_digests = Some(d),
+            Err(e) if failure.is_none() => {
+                let message = e.to_string();
+                failure = Some((RunError::Log(e), message));
+                summary.completed = false;
+                summary.error = failure.as_ref().map(|(_, m)| m.clone());
+            }
+            Err(_) => {}
+        }
     }
     // A run that says it completed holds only finite numbers, its summary's included.
     if summary.completed
@@ -483,11 +490,18 @@ pub fn run_stepper(
             }
         }),
     };
-    // The end marker; a failure to write it leaves a file that still reads up to its last step.
-    let ended = binary
-        .write(&Record::End {
-            completed: summary.completed,
-            error: summary.error.clone(),
+    // The end marker (after the log's digests, in a real-time run); a failure to write it
+    // leaves a file that still reads up to its last step.
+    let timing_written = match log_digests {
+        Some((commands, overruns)) => binary.write(&Record::Timing { commands, overruns }),
+        None => Ok(()),
+    };
+    let ended = timing_written
+        .and_then(|()| {
+            binary.write(&Record::End {
+                completed: summary.completed,
+                error: summary.error.clone(),
+            })
         })
         .and_then(|()| binary.finish());
     if let (Err(e), None) = (ended, &failure) {

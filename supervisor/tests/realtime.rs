@@ -164,8 +164,9 @@ fn ctrl_c_stops_a_real_time_run_with_its_trace_and_log() {
     assert_eq!(sum["completed"], false);
     let done = sum["steps_completed"].as_u64().unwrap();
     assert!(done > 0 && done < 120_000, "{done}");
-    // The log covers the run's control periods, and the trace ends at the last step.
-    assert_eq!(commands(&out).len(), 60_000);
+    // The log covers the control periods the run reached (one every 2 steps: a 1 ms period
+    // of 0.5 ms steps), and the trace ends at the last step.
+    assert_eq!(commands(&out).len() as u64, done.div_ceil(2));
     let trace = std::fs::read_to_string(out.join("trace.csv")).unwrap();
     let last: u64 = trace
         .lines()
@@ -177,6 +178,45 @@ fn ctrl_c_stops_a_real_time_run_with_its_trace_and_log() {
         .parse()
         .unwrap();
     assert_eq!(last, done);
+    // Its rerun stops where it stopped, for its reason, with the same bytes, and says so.
+    let replay = dir.path().join("replay");
+    let o = Command::new(SUPERVISOR)
+        .arg("replay")
+        .arg(out.join("trace.bin"))
+        .args(["--rerun", "--in-process", "--out"])
+        .arg(&replay)
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("interrupted"), "{}", stderr(&o));
+    same(&out, &replay, &REPLAYED);
+    // A recording without its log (or beside another run's) is refused, not rerun without it.
+    let alone = dir.path().join("alone");
+    std::fs::create_dir_all(&alone).unwrap();
+    std::fs::copy(out.join("trace.bin"), alone.join("trace.bin")).unwrap();
+    let o = Command::new(SUPERVISOR)
+        .arg("replay")
+        .arg(alone.join("trace.bin"))
+        .args(["--rerun", "--in-process", "--out"])
+        .arg(dir.path().join("alone_out"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("its command log"), "{}", stderr(&o));
+    std::fs::write(alone.join("commands.csv"), b"x").unwrap();
+    std::fs::copy(out.join("overruns.csv"), alone.join("overruns.csv")).unwrap();
+    let o = Command::new(SUPERVISOR)
+        .arg("replay")
+        .arg(alone.join("trace.bin"))
+        .arg("--check")
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("not the one the real-time run wrote"),
+        "{}",
+        stderr(&o)
+    );
 }
 
 #[test]

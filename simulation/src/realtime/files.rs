@@ -17,8 +17,9 @@
 //! integer in its range, arrivals in order and never before their measurement, the acting step
 //! and the delay those the arrivals imply, as many rows as the run has control periods.
 
-use super::{CommandLog, Overrun};
+use super::{CommandLog, MAX_ARRIVALS, Overrun, periods};
 use crate::scenario::Scenario;
+use sha2::{Digest, Sha256};
 use std::io::{BufWriter, Read, Write};
 use std::path::Path;
 
@@ -66,10 +67,13 @@ pub enum LogError {
     },
 }
 
-/// Writes `log` into `dir` as `commands.csv` and `overruns.csv`.
-pub fn write(dir: &Path, log: &CommandLog) -> Result<(), LogError> {
+/// The SHA-256 digests of a log's two files, as written.
+pub type LogDigests = ([u8; 32], [u8; 32]);
+
+/// Writes `log` into `dir` as `commands.csv` and `overruns.csv`; returns their digests.
+pub fn write(dir: &Path, log: &CommandLog) -> Result<LogDigests, LogError> {
     let commands = dir.join(COMMANDS_FILE);
-    write_file(&commands, |w| {
+    let c = write_file(&commands, |w| {
         writeln!(w, "{COMMANDS_HEADER}")?;
         for (p, (arrival, acting)) in log.arrivals.iter().zip(log.acting_steps()).enumerate() {
             let m = log.measurement_step(p as u64);
@@ -84,25 +88,60 @@ pub fn write(dir: &Path, log: &CommandLog) -> Result<(), LogError> {
         }
         Ok(())
     })?;
-    write_file(&dir.join(OVERRUNS_FILE), |w| {
+    let o = write_file(&dir.join(OVERRUNS_FILE), |w| {
         writeln!(w, "{OVERRUNS_HEADER}")?;
         for o in &log.overruns {
             writeln!(w, "{},{}", o.step, o.late_ns)?;
         }
         Ok(())
-    })
+    })?;
+    Ok((c, o))
+}
+
+/// A writer that hashes what goes through it.
+struct Hashing<W: Write> {
+    inner: W,
+    hash: Sha256,
+}
+
+impl<W: Write> Write for Hashing<W> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let n = self.inner.write(buf)?;
+        self.hash.update(&buf[..n]);
+        Ok(n)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.inner.flush()
+    }
 }
 
 fn write_file(
     path: &Path,
-    body: impl FnOnce(&mut BufWriter<std::fs::File>) -> std::io::Result<()>,
-) -> Result<(), LogError> {
+    body: impl FnOnce(&mut Hashing<BufWriter<std::fs::File>>) -> std::io::Result<()>,
+) -> Result<[u8; 32], LogError> {
     let err = |source| LogError::Write {
         path: path.display().to_string(),
         source,
     };
-    let mut w = BufWriter::new(std::fs::File::create(path).map_err(err)?);
-    body(&mut w).and_then(|()| w.flush()).map_err(err)
+    let mut w = Hashing {
+        inner: BufWriter::new(std::fs::File::create(path).map_err(err)?),
+        hash: Sha256::new(),
+    };
+    body(&mut w).and_then(|()| w.flush()).map_err(err)?;
+    Ok(w.hash.finalize().into())
+}
+
+/// The digests of the log's files in `dir`, as they are now (`None` for a file that is missing).
+pub fn digests(dir: &Path) -> Result<Option<LogDigests>, LogError> {
+    let one = |name: &str| -> Result<Option<[u8; 32]>, LogError> {
+        let path = dir.join(name);
+        if !path.is_file() {
+            return Ok(None);
+        }
+        Ok(Some(Sha256::digest(read_text(&path)?.as_bytes()).into()))
+    };
+    Ok(one(COMMANDS_FILE)?.zip(one(OVERRUNS_FILE)?))
 }
 
 fn read_text(path: &Path) -> Result<String, LogError> {
@@ -130,9 +169,11 @@ pub fn present(dir: &Path) -> bool {
     dir.join(COMMANDS_FILE).is_file()
 }
 
-/// Reads and checks the command log in `dir` of a real-time run of `scenario`.
-pub fn read(dir: &Path, scenario: &Scenario) -> Result<CommandLog, LogError> {
+/// Reads and checks the command log in `dir` of a real-time run of `scenario` that ran
+/// `steps_run` steps.
+pub fn read(dir: &Path, scenario: &Scenario, steps_run: u64) -> Result<CommandLog, LogError> {
     let mut log = CommandLog::new(scenario);
+    log.truncate(steps_run);
     let path = dir.join(COMMANDS_FILE);
     let name = path.display().to_string();
     let text = read_text(&path)?;
@@ -155,6 +196,7 @@ pub fn read(dir: &Path, scenario: &Scenario) -> Result<CommandLog, LogError> {
     }
     let columns: Vec<&str> = COMMANDS_HEADER.split(',').collect();
     let mut previous_arrival = 0;
+    let mut at_previous = 0usize;
     let mut rows = 0usize;
     let mut stated = Vec::with_capacity(log.arrivals.len());
     for (i, line) in lines.enumerate() {
@@ -225,6 +267,21 @@ pub fn read(dir: &Path, scenario: &Scenario) -> Result<CommandLog, LogError> {
                     format!("{a} is before an earlier period's arrival at {previous_arrival}"),
                 ));
             }
+            at_previous = if a == previous_arrival && p > 0 && rows > 0 {
+                at_previous + 1
+            } else {
+                1
+            };
+            if at_previous > MAX_ARRIVALS {
+                return Err(invalid(
+                    n,
+                    columns[2],
+                    format!(
+                        "more than {MAX_ARRIVALS} commands arrive at step {a}, more than the \
+                         plant's command queue holds"
+                    ),
+                ));
+            }
             previous_arrival = a;
         }
         log.arrivals[p as usize] = arrival;
@@ -258,6 +315,10 @@ pub fn read(dir: &Path, scenario: &Scenario) -> Result<CommandLog, LogError> {
         }
     }
     log.overruns = read_overruns(&dir.join(OVERRUNS_FILE), log.steps)?;
+    debug_assert_eq!(
+        log.arrivals.len() as u64,
+        periods(log.steps, log.control_ratio)
+    );
     Ok(log)
 }
 
@@ -332,7 +393,7 @@ mod tests {
         });
         let dir = tempfile::tempdir().unwrap();
         write(dir.path(), &log).unwrap();
-        assert_eq!(read(dir.path(), &s).unwrap(), log);
+        assert_eq!(read(dir.path(), &s, 10).unwrap(), log);
         let text = std::fs::read_to_string(dir.path().join(COMMANDS_FILE)).unwrap();
         assert!(text.contains("\n1,1,3,,\n2,2,3,3,1\n3,3,,,\n"), "{text}");
         for (from, to, words) in [
@@ -351,12 +412,39 @@ mod tests {
             ("\n9,9,,,\n", "\n", "9 control periods, the run has 10"),
         ] {
             std::fs::write(dir.path().join(COMMANDS_FILE), text.replacen(from, to, 1)).unwrap();
-            let e = read(dir.path(), &s).unwrap_err().to_string();
+            let e = read(dir.path(), &s, 10).unwrap_err().to_string();
             assert!(e.contains(words), "{to:?}: {e}");
         }
+        // Ten commands arriving in one step: within the plant's queue of 16, accepted.
+        let crowded: String = std::iter::once(COMMANDS_HEADER.to_string())
+            .chain((0..10).map(|p| {
+                format!(
+                    "{p},{p},9,{},{}",
+                    if p == 9 { "9" } else { "" },
+                    if p == 9 { "0" } else { "" }
+                )
+            }))
+            .map(|l| l + "\n")
+            .collect();
+        std::fs::write(dir.path().join(COMMANDS_FILE), crowded).unwrap();
+        let s16 = CommandLog::new(&s);
+        assert_eq!(s16.arrivals.len(), 10);
+        assert!(
+            read(dir.path(), &s, 10).is_ok(),
+            "10 arrivals in one step fit the queue"
+        );
+        // A run that stopped after 4 steps logs 4 periods.
+        let mut short = log.clone();
+        short.truncate(4);
+        write(dir.path(), &short).unwrap();
+        assert_eq!(read(dir.path(), &s, 4).unwrap(), short);
+        assert!(
+            read(dir.path(), &s, 10).is_err(),
+            "the rows must be the run's periods"
+        );
         std::fs::write(dir.path().join(COMMANDS_FILE), &text).unwrap();
         std::fs::write(dir.path().join(OVERRUNS_FILE), "step,late_ns\n4,1\n4,2\n").unwrap();
-        let e = read(dir.path(), &s).unwrap_err().to_string();
+        let e = read(dir.path(), &s, 10).unwrap_err().to_string();
         assert!(e.contains("overruns.csv: line 3"), "{e}");
     }
 }

@@ -38,46 +38,49 @@ pub struct Acting {
     pub delay: u64,
 }
 
-/// The commands that arrived at one step: the newest's control period and, bit i of `mask`, the
-/// control period `newest − i` (bit 0 is the newest itself; an empty mask, none arrived).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// Most commands that can arrive at one step: the length of the plant's command queue, which
+/// refuses more (the plant takes every command that has arrived at every step).
+pub const MAX_ARRIVALS: usize = 16;
+
+/// The commands that arrived at one step: their control periods, oldest first.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Arrivals {
-    /// The control period of the newest command that arrived.
-    pub newest: u64,
-    /// Bit i: the command of control period `newest − i` arrived.
-    pub mask: u64,
+    /// How many of `periods` hold one.
+    pub count: u32,
+    /// The control periods, oldest first, in `periods[..count]`.
+    pub periods: [u64; MAX_ARRIVALS],
+}
+
+impl Default for Arrivals {
+    fn default() -> Self {
+        Self::NONE
+    }
 }
 
 impl Arrivals {
     /// None arrived.
-    pub const NONE: Self = Self { newest: 0, mask: 0 };
+    pub const NONE: Self = Self {
+        count: 0,
+        periods: [0; MAX_ARRIVALS],
+    };
 
-    /// Adds the command of control period `period` (arrivals come in order, so `period` is the
-    /// newest so far); false when it is more than 63 periods newer than the oldest of the step,
-    /// which one mask cannot say.
+    /// Adds the command of control period `period`; false when [`MAX_ARRIVALS`] have already
+    /// arrived at this step, or `period` is not newer than the last (commands arrive in order).
     pub fn add(&mut self, period: u64) -> bool {
-        if self.mask == 0 {
-            *self = Self {
-                newest: period,
-                mask: 1,
-            };
-            return true;
-        }
-        let shift = period.saturating_sub(self.newest);
-        if period < self.newest || shift >= 64 || (self.mask << shift) >> shift != self.mask {
+        let n = self.count as usize;
+        if n >= MAX_ARRIVALS || (n > 0 && self.periods[n - 1] >= period) {
             return false;
         }
-        self.mask = (self.mask << shift) | 1;
-        self.newest = period;
+        self.periods[n] = period;
+        self.count += 1;
         true
     }
 
     /// The control periods that arrived, oldest first.
     pub fn periods(&self) -> impl Iterator<Item = u64> + '_ {
-        (0..64u64)
-            .rev()
-            .filter(|i| self.mask >> i & 1 == 1)
-            .map(|i| self.newest - i)
+        self.periods[..(self.count as usize).min(MAX_ARRIVALS)]
+            .iter()
+            .copied()
     }
 }
 
@@ -142,6 +145,15 @@ impl CommandLog {
         if let Some(late_ns) = timing.overrun_ns {
             self.overruns.push(Overrun { step, late_ns });
         }
+    }
+
+    /// Keeps what the log says of the first `steps` steps (a run that stopped there): the
+    /// control periods whose measurement came before, and their arrivals.
+    pub fn truncate(&mut self, steps: u64) {
+        self.steps = self.steps.min(steps);
+        self.arrivals
+            .truncate(periods(self.steps, self.control_ratio) as usize);
+        self.overruns.retain(|o| o.step < steps);
     }
 
     /// The measurement step of control period `p`.
@@ -337,16 +349,17 @@ mod tests {
     }
 
     #[test]
-    fn arrivals_mask_lists_periods_oldest_first() {
+    fn arrivals_list_periods_oldest_first_up_to_the_queue() {
         let mut a = Arrivals::NONE;
         assert!(a.add(5));
-        assert!(a.add(7));
-        assert_eq!(a.periods().collect::<Vec<_>>(), vec![5, 7]);
-        // 64 periods apart cannot share one mask.
+        assert!(a.add(700));
+        assert!(!a.add(700), "a period arrives once");
+        assert_eq!(a.periods().collect::<Vec<_>>(), vec![5, 700]);
         let mut b = Arrivals::NONE;
-        assert!(b.add(0));
-        assert!(!b.add(64));
-        assert!(b.add(63));
+        for p in 0..MAX_ARRIVALS as u64 {
+            assert!(b.add(p));
+        }
+        assert!(!b.add(99), "more than the queue holds");
     }
 
     #[test]

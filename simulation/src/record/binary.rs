@@ -136,6 +136,15 @@ pub enum Record {
         /// Why the run stopped early (`summary.json`'s `error`), `None` when it completed.
         error: Option<String>,
     },
+    /// Just before the end of a real-time run: the SHA-256 of the command log it wrote beside
+    /// the recording (`commands.csv`, `overruns.csv`), so that a replay refuses a missing or
+    /// another run's log. (Last of the variants: the other records keep their encoding.)
+    Timing {
+        /// SHA-256 of `commands.csv`.
+        commands: [u8; 32],
+        /// SHA-256 of `overruns.csv`.
+        overruns: [u8; 32],
+    },
 }
 
 /// Why a binary trace could not be written or read: each a sentence that starts with the file.

@@ -230,6 +230,10 @@ pub struct Scenario {
     /// (and the digest) of every other run.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub replayed_timing: Option<Box<crate::realtime::CommandLog>>,
+    /// Where the recording this run replays stopped (the step, and its recorded reason): a
+    /// rerun stops there too, with that reason. Set by the replay, never by a file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub replayed_stop: Option<(u64, String)>,
 }
 
 /// The fields of a scenario that are checked before its vehicle is loaded.
@@ -384,6 +388,7 @@ impl Scenario {
             },
             modified: None,
             replayed_timing: None,
+            replayed_stop: None,
         };
         scenario.check_against_vehicle().map_err(invalid)?;
         scenario.check_controller_period().map_err(invalid)?;

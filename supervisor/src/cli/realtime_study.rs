@@ -67,7 +67,14 @@ pub fn realtime_study(args: RealtimeStudyArgs, stdout: &mut dyn Write) -> Result
         }
     }
     let scenarios = if args.scenarios.is_empty() {
-        let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenarios");
+        // The repository's scenarios, from its top directory (or from the build's, as a
+        // fallback for `cargo run` elsewhere).
+        let here = PathBuf::from("scenarios");
+        let dir = if here.is_dir() {
+            here
+        } else {
+            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenarios")
+        };
         vec![
             dir.join("3dof_20ms_rear_right_traction_loss.toml"),
             dir.join("14dof_20ms_combined_fault.toml"),

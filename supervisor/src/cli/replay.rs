@@ -55,9 +55,10 @@ pub fn replay(args: ReplayArgs, stdout: &mut dyn Write) -> Result<(), CliError> 
     if args.rerun
         && let Some(out) = &args.out
     {
-        let scenario = simulation::replay::rerun_scenario(&args.trace).map_err(Box::new)?;
+        let (scenario, stopped) =
+            simulation::replay::rerun_scenario(&args.trace).map_err(Box::new)?;
         let controls = super::controls::shared().clone();
-        let report = if args.in_process {
+        let ran = if args.in_process {
             let mut stepper = InProcess::new(&scenario).map_err(RunError::from)?;
             run_stepper(
                 &scenario,
@@ -66,7 +67,7 @@ pub fn replay(args: ReplayArgs, stdout: &mut dyn Write) -> Result<(), CliError> 
                 &controls,
                 &mut (),
                 Outputs::WithBinary,
-            )?
+            )
         } else {
             let options = MultiOptions {
                 wait: DEFAULT_WAIT,
@@ -82,7 +83,22 @@ pub fn replay(args: ReplayArgs, stdout: &mut dyn Write) -> Result<(), CliError> 
                 &controls,
                 &mut (),
                 Outputs::WithBinary,
-            )?
+            )
+        };
+        // A recording of a run that stopped reruns to the same stop: its outputs are written,
+        // and the replay says so and exits 1, as `--out` does.
+        let report = match (ran, stopped) {
+            (Err(RunError::Step { message, .. }), Some((steps, reason))) if message == reason => {
+                return Err(CliError::Replay(Box::new(
+                    simulation::replay::ReplayError::Incomplete {
+                        trace: args.trace.display().to_string(),
+                        steps,
+                        reason,
+                        out: out.display().to_string(),
+                    },
+                )));
+            }
+            (ran, _) => ran?,
         };
         let timing = if scenario.replayed_timing.is_some() {
             "with the real-time run's command timing"

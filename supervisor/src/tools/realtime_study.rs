@@ -10,9 +10,16 @@
 //! steps: n the shortest delay measured, j from the mean, n + j/2 = mean) and the case rerun
 //! with it in the deterministic lock-step. The table sets the two side by side.
 //!
-//! The delay-aware law is the adaptive law told one control period of loop delay
-//! (`adaptive.loop_delay`): a real-time loop's command lands at the earliest one plant step
-//! late when it misses its step's budget, and the law needs a whole number of periods.
+//! The delay-aware law is the adaptive law told the loop delay that the adaptive law's run of
+//! the same case, rate, load and layout measured (its p99 command delay, rounded up to whole
+//! control periods, at least one: the law needs a whole number of periods), so list `adaptive`
+//! before `adaptive_delay_aware`.
+//!
+//! A row whose plant overran more than half its steps did not keep its rate: its delays then
+//! measure the controller's throughput against the plant's, not the rate's budget, and the table
+//! says so. The thesis' controllers integrate one control period per call, so a measurement the
+//! controller skipped (`never arrived`) is time their adaptation never sees: the seeded model
+//! moves commands but skips none, which is where it cannot predict a loaded loop.
 
 use super::runner::Runner;
 use controller::ControllerKind;
@@ -149,6 +156,7 @@ struct Row {
     rate: f64,
     load: Load,
     layout: Layout,
+    steps: u64,
     completed: bool,
     spun: bool,
     yaw_rate_rms_error: f64,
@@ -219,19 +227,25 @@ fn real_time_run(
     };
     let controls = super::super::cli::controls::shared().clone();
     let _hog = (load == Load::Hog).then(Hog::start);
-    let mut publisher = (load == Load::Monitor)
-        .then(|| MonitorPublisher::open(scenario, out).ok())
-        .flatten();
-    let mut monitor = match (&publisher, load) {
-        (Some(_), Load::Monitor) => std::process::Command::new(&plan.program)
-            .arg("monitor")
-            .arg("--out")
-            .arg(out)
-            .arg("--csv")
-            .stdout(std::process::Stdio::null())
-            .stderr(std::process::Stdio::null())
-            .spawn()
-            .ok(),
+    let mut publisher = match load {
+        Load::Monitor => Some(
+            MonitorPublisher::open(scenario, out)
+                .map_err(|e| RunError::Runtime(format!("the study's monitor: {e}").into()))?,
+        ),
+        _ => None,
+    };
+    let mut monitor = match load {
+        Load::Monitor => Some(
+            std::process::Command::new(&plan.program)
+                .arg("monitor")
+                .arg("--out")
+                .arg(out)
+                .arg("--csv")
+                .stdout(std::process::Stdio::null())
+                .stderr(std::process::Stdio::null())
+                .spawn()
+                .map_err(|e| RunError::Runtime(format!("the study's monitor: {e}").into()))?,
+        ),
         _ => None,
     };
     if monitor.is_some() {
@@ -260,20 +274,37 @@ fn real_time_run(
 /// Runs the plan; writes `realtime_study.md` and `realtime_study.csv` into its output
 /// directory and the Markdown table to `w`.
 pub fn study(plan: &Plan, w: &mut dyn Write) -> Result<(), StudyError> {
-    let mut rows = Vec::new();
+    let mut rows: Vec<Row> = Vec::new();
     for file in &plan.scenarios {
         let base = Scenario::from_file(file).map_err(Box::new)?;
         for c in &plan.controllers {
-            let mut scenario = base.clone().with_controller(c.kind).map_err(Box::new)?;
-            if c.delay_aware
-                && let Some(l) = &mut scenario.closed_loop.loaded
-            {
-                l.config.adaptive.loop_delay = l.config.period;
-                scenario.modified = Some("the adaptive law told one period of loop delay".into());
-            }
+            let plain = base.clone().with_controller(c.kind).map_err(Box::new)?;
             for &rate in &plan.rates {
                 for &load in &plan.loads {
                     for &layout in &plan.layouts {
+                        let mut scenario = plain.clone();
+                        if c.delay_aware
+                            && let Some(l) = &mut scenario.closed_loop.loaded
+                        {
+                            // The adaptive law's measured p99 here, in whole periods (≥ 1).
+                            let ratio = plain.control_ratio().max(1);
+                            let p99 = rows
+                                .iter()
+                                .find(|r| {
+                                    r.case == base.name
+                                        && r.controller == "adaptive"
+                                        && r.rate == rate
+                                        && r.load == load
+                                        && r.layout == layout
+                                })
+                                .and_then(|r| r.timing.as_ref()?.delay_steps_p99)
+                                .unwrap_or(0);
+                            let periods = p99.div_ceil(ratio).max(1);
+                            l.config.adaptive.loop_delay = periods as f64 * l.config.period;
+                            scenario.modified = Some(format!(
+                                "the adaptive law told {periods} periods of loop delay"
+                            ));
+                        }
                         let name = format!(
                             "{}/{}/rate_{rate}_{}_{}",
                             base.name,
@@ -283,36 +314,34 @@ pub fn study(plan: &Plan, w: &mut dyn Write) -> Result<(), StudyError> {
                         );
                         let out = plan.out.join(&name);
                         let report = real_time_run(plan, &scenario, rate, load, layout, &out);
-                        let (completed, spun, rms, timing) =
-                            match &report {
-                                Ok(r) => (
-                                    true,
-                                    r.summary.spun,
-                                    r.summary.yaw_rate_rms_error,
-                                    r.summary.command_timing.clone(),
-                                ),
-                                Err(RunError::Step { .. }) => {
-                                    let s: serde_json::Value =
-                                        std::fs::read_to_string(out.join("summary.json"))
-                                            .ok()
-                                            .and_then(|t| serde_json::from_str(&t).ok())
-                                            .unwrap_or_default();
-                                    (
-                                        false,
-                                        s["spun"].as_bool().unwrap_or(false),
-                                        s["yaw_rate_rms_error"].as_f64().unwrap_or(f64::NAN),
-                                        None,
-                                    )
-                                }
-                                Err(_) => {
-                                    return Err(StudyError::Run {
-                                        case: name,
-                                        source: Box::new(report.err().unwrap_or_else(|| {
-                                            unreachable!("an error was matched")
-                                        })),
-                                    });
-                                }
-                            };
+                        let (completed, spun, rms, timing) = match &report {
+                            Ok(r) => (
+                                true,
+                                r.summary.spun,
+                                r.summary.yaw_rate_rms_error,
+                                r.summary.command_timing.clone(),
+                            ),
+                            Err(RunError::Step { .. }) => {
+                                let s: serde_json::Value =
+                                    std::fs::read_to_string(out.join("summary.json"))
+                                        .ok()
+                                        .and_then(|t| serde_json::from_str(&t).ok())
+                                        .unwrap_or_default();
+                                (
+                                    false,
+                                    s["spun"].as_bool().unwrap_or(false),
+                                    s["yaw_rate_rms_error"].as_f64().unwrap_or(f64::NAN),
+                                    None,
+                                )
+                            }
+                            Err(_) => {
+                                let Err(e) = report else { continue };
+                                return Err(StudyError::Run {
+                                    case: name,
+                                    source: Box::new(e),
+                                });
+                            }
+                        };
                         let fitted = timing.as_ref().and_then(fit);
                         let (fitted_spun, fitted_rms) = match fitted {
                             Some((n, j)) => {
@@ -337,6 +366,7 @@ pub fn study(plan: &Plan, w: &mut dyn Write) -> Result<(), StudyError> {
                             rate,
                             load,
                             layout,
+                            steps: scenario.steps,
                             completed,
                             spun,
                             yaw_rate_rms_error: rms,
@@ -378,11 +408,13 @@ fn markdown(rows: &[Row]) -> String {
     );
     for r in rows {
         let t = r.timing.as_ref();
+        let kept = t.is_none_or(|t| 2 * t.overruns <= r.steps);
         s.push_str(&format!(
-            "| {} | {} | {} | {} | {} | {:.4}{} | {} | {}/{}/{} | {} | {} | {} | {} | {} | {} |\n",
+            "| {} | {} | {}{} | {} | {} | {:.4}{} | {} | {}/{}/{} | {} | {} | {} | {} | {} | {} |\n",
             r.case,
             r.controller,
             r.rate,
+            if kept { "" } else { " (not kept)" },
             r.load.name(),
             r.layout.name(),
             r.yaw_rate_rms_error,
@@ -407,17 +439,18 @@ fn markdown(rows: &[Row]) -> String {
 
 fn csv_text(rows: &[Row]) -> String {
     let mut s = String::from(
-        "case,controller,rate,load,layout,completed,spun,yaw_rate_rms_error,delay_p50,delay_p99,delay_max,delay_mean,commands_never_arrived,control_periods,overruns,fit_n,fit_j,seeded_yaw_rate_rms_error,seeded_spun\n",
+        "case,controller,rate,load,layout,steps,completed,spun,yaw_rate_rms_error,delay_p50,delay_p99,delay_max,delay_mean,commands_never_arrived,control_periods,overruns,fit_n,fit_j,seeded_yaw_rate_rms_error,seeded_spun\n",
     );
     for r in rows {
         let t = r.timing.as_ref();
         s.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
             r.case,
             r.controller,
             r.rate,
             r.load.name(),
             r.layout.name(),
+            r.steps,
             r.completed,
             r.spun,
             r.yaw_rate_rms_error,
