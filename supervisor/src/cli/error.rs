@@ -41,6 +41,9 @@ pub enum CliError {
     /// A sensitivity study failed.
     #[error("sensitivity: {0}")]
     Sensitivity(#[from] Box<crate::tools::sensitivity::SensitivityError>),
+    /// A sweep step failed.
+    #[error("sweep: {0}")]
+    Sweep(#[from] Box<crate::tools::sweep::SweepError>),
     /// A figure could not be drawn.
     #[error("plot: {0}")]
     Plot(#[from] crate::tools::plot::PlotError),

@@ -26,6 +26,7 @@ pub mod plot;
 pub mod replay;
 pub mod run;
 pub mod studies;
+pub mod sweep;
 pub mod tire;
 
 pub use error::CliError;
@@ -59,6 +60,9 @@ pub enum Command {
     /// Sensitivity studies (Appendix B): plant mass off, noise on the controller's model, and
     /// sensor or actuator dead time; a Markdown table of the outcomes.
     Sensitivity(studies::SensitivityArgs),
+    /// A study case by case, for a cluster's job arrays: list its cases, run one into its own
+    /// folder, or collect the finished ones into the study's tables.
+    Sweep(sweep::SweepArgs),
     /// Turn a binary trace (trace.bin) back into trace.csv and summary.json, or check it against
     /// a rerun of its scenario.
     Replay(replay::ReplayArgs),
@@ -94,6 +98,7 @@ pub fn execute(cli: Cli, stdout: &mut dyn Write) -> Result<(), CliError> {
         Command::Compare(args) => studies::compare(args, stdout),
         Command::Results(args) => studies::results(args, stdout),
         Command::Sensitivity(args) => studies::sensitivity(args, stdout),
+        Command::Sweep(args) => sweep::sweep(args, stdout),
         Command::Bench(args) => bench::bench(args, stdout),
         Command::PlantProcess(args) => child::child(args, runtime::wire::Role::Plant),
         Command::ControllerProcess(args) => child::child(args, runtime::wire::Role::Controller),

@@ -1,15 +1,21 @@
 //! The batch commands: `compare`, `sensitivity` and `results`, in this process or, with
-//! `--processes`, each case as three processes.
+//! `--processes`, each case as three processes, `--jobs` cases at once. Each study's
+//! definition (its `*Study` arguments) is shared with `sweep`, so that both list the same cases.
 
 use super::controls;
 use super::error::CliError;
 use super::options::controller_kind;
 use super::options::seconds;
 use super::options::wait_strategy;
+use crate::tools::compare::Compare;
+use crate::tools::results::{Parts, Results};
 use crate::tools::runner::Runner;
+use crate::tools::sensitivity::{Sensitivity, Studies};
+use crate::tools::study::{self, Jobs};
 use clap::Args;
 use runtime::supervisor::{DEFAULT_WAIT, Layout, MultiOptions};
 use std::io::Write;
+use std::num::NonZeroUsize;
 use std::path::PathBuf;
 
 /// Where a batch runs its cases (`--processes`).
@@ -36,7 +42,7 @@ pub struct ProcessArgs {
 }
 
 /// The runner `--processes` asks for.
-fn runner(p: &ProcessArgs) -> Result<Runner, CliError> {
+pub(super) fn runner(p: &ProcessArgs) -> Result<Runner, CliError> {
     if !p.processes {
         return Ok(Runner::InProcess);
     }
@@ -58,29 +64,60 @@ fn runner(p: &ProcessArgs) -> Result<Runner, CliError> {
     })
 }
 
-/// Arguments of `supervisor compare`.
-#[derive(Debug, Args)]
-pub struct CompareArgs {
+/// How many cases run at once (`--jobs`).
+#[derive(Debug, Clone, Args)]
+pub struct JobsArgs {
+    /// Cases to run at once (threads; with --processes, each case's three processes) [default:
+    /// the number of cores]. The outputs are the same bytes whatever the number.
+    #[arg(long, short = 'j')]
+    pub jobs: Option<NonZeroUsize>,
+}
+
+impl JobsArgs {
+    /// The jobs and their progress bar (on stderr when it is a terminal).
+    pub fn jobs(&self) -> Jobs {
+        Jobs::new(self.jobs)
+    }
+}
+
+/// What `compare` compares: the definition of its cases (shared with `sweep compare`).
+#[derive(Debug, Clone, Args)]
+pub struct CompareStudy {
     /// Scenario files.
     #[arg(required = true)]
     pub scenarios: Vec<PathBuf>,
+}
+
+impl CompareStudy {
+    /// The study.
+    pub fn study(&self) -> Result<Compare, CliError> {
+        Ok(Compare::new(&self.scenarios).map_err(Box::new)?)
+    }
+}
+
+/// Arguments of `supervisor compare`.
+#[derive(Debug, Args)]
+pub struct CompareArgs {
+    /// The cases.
+    #[command(flatten)]
+    pub study: CompareStudy,
     /// Output directory: each run goes to `<out>/<scenario>/<controller>/`.
     #[arg(long)]
     pub out: PathBuf,
     /// In-process or three processes.
     #[command(flatten)]
     pub processes: ProcessArgs,
+    /// Cases at once.
+    #[command(flatten)]
+    pub jobs: JobsArgs,
 }
 
-/// Arguments of `supervisor results`.
+/// What `results` runs: the definition of its cases (shared with `sweep results`).
 // The docs below are also the --help text (clap), where [..] marks units and defaults, not
 // links: rustdoc must not resolve them, and escaping them would show in the help.
 #[allow(rustdoc::broken_intra_doc_links)]
-#[derive(Debug, Args)]
-pub struct ResultsArgs {
-    /// Output directory (compare/, appendix_b/, dead_time/ and results.md in it).
-    #[arg(long)]
-    pub out: PathBuf,
+#[derive(Debug, Clone, Args)]
+pub struct ResultsStudy {
     /// The directory of the thesis cases [default: ./scenarios, or the source tree's].
     #[arg(long)]
     pub scenario_dir: Option<PathBuf>,
@@ -90,23 +127,57 @@ pub struct ResultsArgs {
     /// The dead times of the delay study [s], comma-separated [default: 1, 2, 5, 10, 20, 50 ms].
     #[arg(long, value_delimiter = ',')]
     pub dead_times: Vec<f64>,
+}
+
+impl ResultsStudy {
+    /// The parts to run.
+    pub fn parts(&self) -> Parts {
+        let dir = self
+            .scenario_dir
+            .clone()
+            .unwrap_or_else(crate::tools::results::scenario_dir);
+        let mut parts = Parts::thesis(&dir);
+        if !self.cases.is_empty() {
+            parts = parts.only(&self.cases);
+        }
+        if !self.dead_times.is_empty() {
+            parts.dead_times = self.dead_times.clone();
+        }
+        parts
+    }
+
+    /// The study, run by `runner`.
+    pub fn study(&self, runner: &Runner) -> Result<Results, CliError> {
+        Ok(Results::new(&self.parts(), runner).map_err(Box::new)?)
+    }
+}
+
+/// Arguments of `supervisor results`.
+#[derive(Debug, Args)]
+pub struct ResultsArgs {
+    /// Output directory (compare/, appendix_b/, dead_time/ and results.md in it).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// The cases.
+    #[command(flatten)]
+    pub study: ResultsStudy,
     /// In-process or three processes.
     #[command(flatten)]
     pub processes: ProcessArgs,
+    /// Cases at once.
+    #[command(flatten)]
+    pub jobs: JobsArgs,
 }
 
-/// Arguments of `supervisor sensitivity`.
+/// What `sensitivity` varies: the definition of its cases (shared with `sweep sensitivity`).
 // The docs below are also the --help text (clap), where [..] marks units and defaults, not
 // links: rustdoc must not resolve them, and escaping them would show in the help.
 #[allow(rustdoc::broken_intra_doc_links)]
-#[derive(Debug, Args)]
-pub struct SensitivityArgs {
+#[derive(Debug, Clone, Args)]
+pub struct SensitivityStudy {
     /// Scenario files.
     #[arg(required = true)]
     pub scenarios: Vec<PathBuf>,
-    /// Output directory: each run goes to `<out>/<scenario>/<controller>/<study>/`.
-    #[arg(long)]
-    pub out: PathBuf,
     /// Plant mass over the controller's assumed mass, comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "0.8,1.2")]
     pub mass_factors: Vec<f64>,
@@ -126,63 +197,65 @@ pub struct SensitivityArgs {
     /// Controllers, comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "adaptive,baseline")]
     pub controllers: Vec<String>,
+}
+
+impl SensitivityStudy {
+    /// The study.
+    pub fn study(&self) -> Result<Sensitivity, CliError> {
+        let controllers = self
+            .controllers
+            .iter()
+            .map(|name| controller_kind(name))
+            .collect::<Result<Vec<_>, _>>()?;
+        let studies = Studies {
+            mass_factors: self.mass_factors.clone(),
+            noise: self.noise,
+            samples: self.samples,
+            seed: self.seed,
+            delays: self.delays.clone(),
+            controllers,
+        };
+        Ok(Sensitivity::new(&self.scenarios, &studies).map_err(Box::new)?)
+    }
+}
+
+/// Arguments of `supervisor sensitivity`.
+#[derive(Debug, Args)]
+pub struct SensitivityArgs {
+    /// The cases.
+    #[command(flatten)]
+    pub study: SensitivityStudy,
+    /// Output directory: each run goes to `<out>/<scenario>/<controller>/<study>/`.
+    #[arg(long)]
+    pub out: PathBuf,
     /// In-process or three processes.
     #[command(flatten)]
     pub processes: ProcessArgs,
+    /// Cases at once.
+    #[command(flatten)]
+    pub jobs: JobsArgs,
 }
 
 /// `supervisor compare`.
 pub fn compare(args: CompareArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
     let runner = runner(&args.processes)?;
-    crate::tools::compare::compare(&args.scenarios, &args.out, &runner, stdout)
-        .map_err(Box::new)?;
+    let study = args.study.study()?;
+    study::run(&study, &args.out, &runner, &args.jobs.jobs(), stdout).map_err(Box::new)?;
     Ok(())
 }
 
 /// `supervisor results`.
 pub fn results(args: ResultsArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
-    let dir = args
-        .scenario_dir
-        .clone()
-        .unwrap_or_else(crate::tools::results::scenario_dir);
-    let mut parts = crate::tools::results::Parts::thesis(&dir);
-    if !args.cases.is_empty() {
-        parts = parts.only(&args.cases);
-    }
-    if !args.dead_times.is_empty() {
-        parts.dead_times = args.dead_times;
-    }
-    let file =
-        crate::tools::results::results(&parts, &args.out, &runner(&args.processes)?, &mut |line| {
-            eprintln!("{line}")
-        })
-        .map_err(Box::new)?;
-    let _ = writeln!(stdout, "{}", file.display());
+    let runner = runner(&args.processes)?;
+    let study = args.study.study(&runner)?;
+    study::run(&study, &args.out, &runner, &args.jobs.jobs(), stdout).map_err(Box::new)?;
     Ok(())
 }
 
 /// `supervisor sensitivity`.
 pub fn sensitivity(args: SensitivityArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
-    let controllers = args
-        .controllers
-        .iter()
-        .map(|name| controller_kind(name))
-        .collect::<Result<Vec<_>, _>>()?;
-    let studies = crate::tools::sensitivity::Studies {
-        mass_factors: args.mass_factors,
-        noise: args.noise,
-        samples: args.samples,
-        seed: args.seed,
-        delays: args.delays,
-        controllers,
-    };
-    crate::tools::sensitivity::sensitivity(
-        &args.scenarios,
-        &args.out,
-        &studies,
-        &runner(&args.processes)?,
-        stdout,
-    )
-    .map_err(Box::new)?;
+    let runner = runner(&args.processes)?;
+    let study = args.study.study()?;
+    study::run(&study, &args.out, &runner, &args.jobs.jobs(), stdout).map_err(Box::new)?;
     Ok(())
 }

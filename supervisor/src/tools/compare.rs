@@ -9,10 +9,14 @@
 //! deterministic, so the table is too, but for the time column. The thesis' figures of each
 //! scenario, the adaptive allocation against the baseline and the driver alone, go to
 //! `<out>/<scenario>/figures/` ([`super::plot`]).
+//!
+//! The comparison is a [`Study`] ([`Compare`]): its cases run one after another, `--jobs` at
+//! once, or case by case with `supervisor sweep compare` ([`super::study`]), the same tables
+//! out.
 
 use super::runner::Runner;
+use super::study::{Case, CaseError, Jobs, Outcome, Study};
 use controller::ControllerKind;
-use simulation::run::RunError;
 use simulation::scenario::{Scenario, ScenarioError};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -26,13 +30,9 @@ pub enum CompareError {
     /// A scenario is not usable.
     #[error(transparent)]
     Scenario(#[from] Box<ScenarioError>),
-    /// A run failed.
-    #[error("{controller}: {source}")]
-    Run {
-        /// The controller that was running.
-        controller: &'static str,
-        source: Box<RunError>,
-    },
+    /// A case failed.
+    #[error(transparent)]
+    Case(#[from] CaseError),
     /// A figure could not be drawn.
     #[error(transparent)]
     Plot(#[from] super::plot::PlotError),
@@ -94,35 +94,74 @@ pub struct Row {
     pub wall_us_per_step: f64,
 }
 
-/// Runs every controller over `scenarios`, writing outputs under `out`, and the table to `w`.
-pub fn compare(
-    scenarios: &[PathBuf],
-    out: &Path,
-    runner: &Runner,
-    w: &mut dyn Write,
-) -> Result<Vec<Row>, CompareError> {
-    std::fs::create_dir_all(out).map_err(|source| CompareError::OutputDir {
-        dir: out.display().to_string(),
-        source,
-    })?;
-    let mut rows = Vec::new();
-    writeln!(
-        w,
-        "| scenario | controller | spun | max abs beta (deg) | yaw-rate RMS error (rad/s) | max lateral deviation (m) | obstacle cleared | max abs roll (deg) | final speed (m/s) | wall time per step (us) |"
-    )?;
-    writeln!(w, "|---|---|---|---|---|---|---|---|---|---|")?;
-    for path in scenarios {
-        let base = Scenario::from_file(path).map_err(Box::new)?;
-        for kind in ControllerKind::ALL {
-            let s = base.clone().with_controller(kind).map_err(Box::new)?;
-            let dir = out.join(&s.name).join(kind.name());
-            let report = runner.run(&s, &dir).map_err(|source| CompareError::Run {
-                controller: kind.name(),
-                source: Box::new(source),
-            })?;
-            let m = &report.summary;
+/// The comparison as a [`Study`]: every controller over the scenarios, a case each (scenario
+/// by scenario, the controllers in [`ControllerKind::ALL`]'s order), into
+/// `<scenario>/<controller>/`.
+#[derive(Debug, Clone)]
+pub struct Compare {
+    /// The scenarios as read.
+    bases: Vec<Scenario>,
+    /// Every case, and its scenario's name and controller.
+    cases: Vec<Case>,
+    keys: Vec<(String, ControllerKind)>,
+}
+
+impl Compare {
+    /// The comparison over the scenario files `scenarios` (each read and checked now).
+    pub fn new(scenarios: &[PathBuf]) -> Result<Self, CompareError> {
+        let mut me = Self {
+            bases: Vec::new(),
+            cases: Vec::new(),
+            keys: Vec::new(),
+        };
+        for path in scenarios {
+            let base = Scenario::from_file(path).map_err(Box::new)?;
+            for kind in ControllerKind::ALL {
+                let s = base.clone().with_controller(kind).map_err(Box::new)?;
+                me.cases.push(Case {
+                    description: format!("{} {}", s.name, kind.name()),
+                    dir: Path::new(&s.name).join(kind.name()),
+                    scenario: s.clone(),
+                });
+                me.keys.push((s.name, kind));
+            }
+            me.bases.push(base);
+        }
+        Ok(me)
+    }
+}
+
+impl Study for Compare {
+    type Error = CompareError;
+
+    fn name(&self) -> &'static str {
+        "compare"
+    }
+
+    fn cases(&self) -> &[Case] {
+        &self.cases
+    }
+
+    /// The table on `w` and as `compare.csv`, and each scenario's figures.
+    fn merge(
+        &self,
+        out: &Path,
+        outcomes: &[Outcome],
+        w: &mut dyn Write,
+    ) -> Result<(), CompareError> {
+        std::fs::create_dir_all(out).map_err(|source| CompareError::OutputDir {
+            dir: out.display().to_string(),
+            source,
+        })?;
+        let mut rows = Vec::new();
+        writeln!(
+            w,
+            "| scenario | controller | spun | max abs beta (deg) | yaw-rate RMS error (rad/s) | max lateral deviation (m) | obstacle cleared | max abs roll (deg) | final speed (m/s) | wall time per step (us) |"
+        )?;
+        writeln!(w, "|---|---|---|---|---|---|---|---|---|---|")?;
+        for ((scenario, kind), m) in self.keys.iter().zip(outcomes) {
             let row = Row {
-                scenario: s.name.clone(),
+                scenario: scenario.clone(),
                 controller: kind.name(),
                 spun: m.spun,
                 max_side_slip_deg: m.max_abs_side_slip_deg,
@@ -131,8 +170,7 @@ pub fn compare(
                 obstacle_cleared: m.obstacle_cleared,
                 max_roll_deg: m.max_abs_roll_deg,
                 final_speed: m.final_speed,
-                wall_us_per_step: 1e6 * report.timing.wall_time_s
-                    / report.timing.steps.max(1) as f64,
+                wall_us_per_step: m.wall_us_per_step(),
             };
             writeln!(
                 w,
@@ -154,24 +192,37 @@ pub fn compare(
             )?;
             rows.push(row);
         }
-        let figures: Vec<super::plot::Run> = FIGURE_CONTROLLERS
-            .iter()
-            .map(|k| super::plot::Run {
-                label: k.name().to_string(),
-                dir: out.join(&base.name).join(k.name()),
-            })
-            .collect();
-        super::plot::plot_runs(
-            &figures,
-            &out.join(&base.name).join("figures"),
-            &base.name,
-            base.closed_loop.obstacle.map(|o| o.bounds()),
-        )?;
+        for base in &self.bases {
+            let figures: Vec<super::plot::Run> = FIGURE_CONTROLLERS
+                .iter()
+                .map(|k| super::plot::Run {
+                    label: k.name().to_string(),
+                    dir: out.join(&base.name).join(k.name()),
+                })
+                .collect();
+            super::plot::plot_runs(
+                &figures,
+                &out.join(&base.name).join("figures"),
+                &base.name,
+                base.closed_loop.obstacle.map(|o| o.bounds()),
+            )?;
+        }
+        let file = out.join(COMPARE_CSV);
+        write_csv(&file, &rows).map_err(|source| CompareError::Csv {
+            file: file.display().to_string(),
+            source,
+        })?;
+        Ok(())
     }
-    let file = out.join(COMPARE_CSV);
-    write_csv(&file, &rows).map_err(|source| CompareError::Csv {
-        file: file.display().to_string(),
-        source,
-    })?;
-    Ok(rows)
+}
+
+/// Runs every controller over `scenarios` one case at a time, writing outputs under `out`, and
+/// the table to `w` ([`Compare`] run by [`super::study::run`], which also runs cases at once).
+pub fn compare(
+    scenarios: &[PathBuf],
+    out: &Path,
+    runner: &Runner,
+    w: &mut dyn Write,
+) -> Result<(), CompareError> {
+    super::study::run(&Compare::new(scenarios)?, out, runner, &Jobs::one(), w)
 }

@@ -1,9 +1,12 @@
 //! The tools built on the simulation core and the runtime: each a command of the binary, none
 //! of them imported by the core or the runtime.
 //!
-//! - [`runner`]: in-process or three processes, for the batch tools.
+//! - [`study`]: a study as data (its cases, their outcomes, the merge into its tables); how to
+//!   add a study.
+//! - [`runner`]: in-process or three processes, one case or `--jobs` at once, for the studies.
 //! - [`compare`], [`sensitivity`], [`results`]: every controller over scenarios; Appendix B's
 //!   studies and the dead-time study; the README's whole Results section in one command.
+//! - [`sweep`]: a study case by case, for a cluster's job arrays.
 //! - [`plot`]: the thesis' figures as SVG.
 //! - [`tire_curve`]: pure-slip magic-formula curves, as CSV.
 //! - [`mod@bench`]: round-trip latencies of the transports and the lock-step.
@@ -14,4 +17,6 @@ pub mod plot;
 pub mod results;
 pub mod runner;
 pub mod sensitivity;
+pub mod study;
+pub mod sweep;
 pub mod tire_curve;

@@ -10,12 +10,15 @@
 //!
 //! Every run is deterministic, in this process or, with `--processes`, as three processes
 //! ([`super::runner`]): the same tables to the digit on every machine, but for `compare`'s
-//! wall-time column.
+//! wall-time column. The three parts are one [`Study`] ([`Results`]): all their cases run
+//! `--jobs` at once, or case by case with `supervisor sweep results` ([`super::study`]).
 
-use super::compare::{self, CompareError};
+use super::compare::{Compare, CompareError};
 use super::runner::Runner;
-use super::sensitivity::{self, SensitivityError, Studies};
+use super::sensitivity::{Sensitivity, SensitivityError, Studies};
+use super::study::{Case, CaseError, Jobs, Outcome, Study};
 use controller::ControllerKind;
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// The eight thesis cases of SPEC section 6, under `scenarios/`.
@@ -55,6 +58,9 @@ pub enum ResultsError {
     /// A sensitivity study failed.
     #[error("sensitivity: {0}")]
     Sensitivity(#[from] Box<SensitivityError>),
+    /// A case failed.
+    #[error(transparent)]
+    Case(#[from] CaseError),
     /// A file could not be written.
     #[error("{file}: cannot write: {source}")]
     Write {
@@ -120,75 +126,145 @@ impl Parts {
     }
 }
 
-/// Runs the three parts into `out` and writes `results.md`; `progress` hears what starts.
+/// The three parts as one [`Study`]: the comparison's cases under `compare/`, Appendix B's
+/// under `appendix_b/`, the dead-time study's under `dead_time/`, in that order.
+#[derive(Debug, Clone)]
+pub struct Results {
+    compare: Compare,
+    appendix_b: Sensitivity,
+    dead_time: Sensitivity,
+    /// Every part's cases, their folders and descriptions prefixed with the part's.
+    cases: Vec<Case>,
+    /// How the runs run, for `results.md` when there are none to say it.
+    runner: &'static str,
+    /// The comparison's cases, for the figures' links.
+    compare_files: Vec<PathBuf>,
+}
+
+/// The parts' folders (and the prefixes of their cases' descriptions).
+const COMPARE_DIR: &str = "compare";
+const APPENDIX_B_DIR: &str = "appendix_b";
+const DEAD_TIME_DIR: &str = "dead_time";
+
+impl Results {
+    /// The three parts of `parts`, every case defined (and checked) now; `runner` runs them.
+    pub fn new(parts: &Parts, runner: &Runner) -> Result<Self, ResultsError> {
+        let compare = Compare::new(&parts.compare).map_err(Box::new)?;
+        let appendix_b =
+            Sensitivity::new(&parts.appendix_b, &Studies::default()).map_err(Box::new)?;
+        let dead = Studies {
+            mass_factors: Vec::new(),
+            samples: 0,
+            delays: parts.dead_times.clone(),
+            controllers: vec![ControllerKind::Adaptive, ControllerKind::Baseline],
+            ..Studies::default()
+        };
+        let dead_time = Sensitivity::new(&parts.dead_time, &dead).map_err(Box::new)?;
+        let mut cases = Vec::new();
+        for (dir, part) in [
+            (COMPARE_DIR, compare.cases()),
+            (APPENDIX_B_DIR, appendix_b.cases()),
+            (DEAD_TIME_DIR, dead_time.cases()),
+        ] {
+            cases.extend(part.iter().map(|c| Case {
+                description: format!("{dir} {}", c.description),
+                dir: Path::new(dir).join(&c.dir),
+                scenario: c.scenario.clone(),
+            }));
+        }
+        Ok(Self {
+            compare,
+            appendix_b,
+            dead_time,
+            cases,
+            runner: runner.describe(),
+            compare_files: parts.compare.clone(),
+        })
+    }
+}
+
+impl Study for Results {
+    type Error = ResultsError;
+
+    fn name(&self) -> &'static str {
+        "results"
+    }
+
+    fn cases(&self) -> &[Case] {
+        &self.cases
+    }
+
+    /// Each part's tables into its folder, and `results.md`; prints its path on `w`.
+    fn merge(
+        &self,
+        out: &Path,
+        outcomes: &[Outcome],
+        w: &mut dyn Write,
+    ) -> Result<(), ResultsError> {
+        let n = self.compare.cases().len();
+        let m = n + self.appendix_b.cases().len();
+        let part = |range: std::ops::Range<usize>| outcomes.get(range).unwrap_or(&[]);
+        let mut compare_table = Vec::new();
+        self.compare
+            .merge(&out.join(COMPARE_DIR), part(0..n), &mut compare_table)
+            .map_err(Box::new)?;
+        let mut appendix_table = Vec::new();
+        self.appendix_b
+            .merge(&out.join(APPENDIX_B_DIR), part(n..m), &mut appendix_table)
+            .map_err(Box::new)?;
+        let mut dead_table = Vec::new();
+        self.dead_time
+            .merge(
+                &out.join(DEAD_TIME_DIR),
+                part(m..outcomes.len()),
+                &mut dead_table,
+            )
+            .map_err(Box::new)?;
+
+        let file = out.join(RESULTS_FILE);
+        let text = |b: Vec<u8>| String::from_utf8_lossy(&b).into_owned();
+        let mut md = String::new();
+        md.push_str(&format!(
+            "# Results\n\nMade by `supervisor results`; every run is {} and ",
+            super::study::describe_runs(outcomes, self.runner)
+        ));
+        md.push_str("deterministic (but for the wall-time column).\n\n");
+        md.push_str("## Every controller over the cases\n\n");
+        md.push_str(&text(compare_table));
+        md.push_str("\nFigures: `compare/<case>/figures/*.svg`; the table as CSV: ");
+        md.push_str("`compare/compare.csv`.\n\n");
+        for case in &self.compare_files {
+            if let Some(name) = case.file_stem() {
+                let name = name.to_string_lossy();
+                md.push_str(&format!(
+                    "![{name}: yaw rate](compare/{name}/figures/yaw_rate.svg)\n"
+                ));
+            }
+        }
+        md.push_str("\n## Appendix B: a wrong model\n\n");
+        md.push_str(&text(appendix_table));
+        md.push_str("\n## Dead time\n\n");
+        md.push_str(&text(dead_table));
+        std::fs::write(&file, md).map_err(|source| ResultsError::Write {
+            file: file.display().to_string(),
+            source,
+        })?;
+        writeln!(w, "{}", file.display()).map_err(|source| ResultsError::Write {
+            file: "standard output".into(),
+            source,
+        })?;
+        Ok(())
+    }
+}
+
+/// Runs the three parts into `out` (`jobs` cases at once) and writes `results.md`; its path.
 pub fn results(
     parts: &Parts,
     out: &Path,
     runner: &Runner,
-    progress: &mut dyn FnMut(&str),
+    jobs: &Jobs,
 ) -> Result<PathBuf, ResultsError> {
-    progress("1/3 compare: every controller over the cases");
-    let mut compare_table = Vec::new();
-    let compare_dir = out.join("compare");
-    compare::compare(&parts.compare, &compare_dir, runner, &mut compare_table).map_err(Box::new)?;
-
-    progress("2/3 Appendix B: plant mass off, noise on the controller's model");
-    let mut appendix_table = Vec::new();
-    let appendix = Studies::default();
-    sensitivity::sensitivity(
-        &parts.appendix_b,
-        &out.join("appendix_b"),
-        &appendix,
-        runner,
-        &mut appendix_table,
-    )
-    .map_err(Box::new)?;
-
-    progress("3/3 dead time: sensor and actuator delays");
-    let mut dead_table = Vec::new();
-    let dead = Studies {
-        mass_factors: Vec::new(),
-        samples: 0,
-        delays: parts.dead_times.clone(),
-        controllers: vec![ControllerKind::Adaptive, ControllerKind::Baseline],
-        ..Studies::default()
-    };
-    sensitivity::sensitivity(
-        &parts.dead_time,
-        &out.join("dead_time"),
-        &dead,
-        runner,
-        &mut dead_table,
-    )
-    .map_err(Box::new)?;
-
-    let file = out.join(RESULTS_FILE);
-    let text = |b: Vec<u8>| String::from_utf8_lossy(&b).into_owned();
-    let mut md = String::new();
-    md.push_str(&format!(
-        "# Results\n\nMade by `supervisor results`; every run is {} and ",
-        runner.describe()
-    ));
-    md.push_str("deterministic (but for the wall-time column).\n\n");
-    md.push_str("## Every controller over the cases\n\n");
-    md.push_str(&text(compare_table));
-    md.push_str("\nFigures: `compare/<case>/figures/*.svg`; the table as CSV: ");
-    md.push_str("`compare/compare.csv`.\n\n");
-    for case in &parts.compare {
-        if let Some(name) = case.file_stem() {
-            let name = name.to_string_lossy();
-            md.push_str(&format!(
-                "![{name}: yaw rate](compare/{name}/figures/yaw_rate.svg)\n"
-            ));
-        }
-    }
-    md.push_str("\n## Appendix B: a wrong model\n\n");
-    md.push_str(&text(appendix_table));
-    md.push_str("\n## Dead time\n\n");
-    md.push_str(&text(dead_table));
-    std::fs::write(&file, md).map_err(|source| ResultsError::Write {
-        file: file.display().to_string(),
-        source,
-    })?;
-    Ok(file)
+    let study = Results::new(parts, runner)?;
+    super::study::run(&study, out, runner, jobs, &mut std::io::sink())?;
+    Ok(out.join(RESULTS_FILE))
 }

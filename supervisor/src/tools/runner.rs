@@ -1,11 +1,26 @@
 //! Where a batch tool runs its cases: in this process, or each case as three processes (the
 //! plant and the controller receive the case as it is in memory, so a study's changed mass,
-//! noise or delay runs across processes with the same bytes as in one).
+//! noise or delay runs across processes with the same bytes as in one); and how many at once
+//! ([`Runner::run_all`]).
+//!
+//! Parallel cases are threads of this process, a small pool that takes the next case index from
+//! a counter. Each case writes only into its own folder and its outcome goes to its index's
+//! slot, so the tables, written after the last case in index order, are the same bytes whatever
+//! the number of jobs and whichever case finished first. A case run as three processes gets its
+//! own iceoryx2 service prefix (`runtime::services::run_prefix`: the pid, a per-process counter
+//! and the clock), so cases running at once never share a service.
+//!
+//! With `--processes` and the pair layout, each worker keeps to its own share of the cores
+//! (its launches inherit it): on 2 cores with 2 jobs, each case's three processes take turns on
+//! one core, instead of every case's plant and controller piling onto the last core.
 
-use runtime::supervisor::{MultiOptions, run_multi};
+use super::study::{Case, CaseError, Jobs, Outcome};
+use runtime::supervisor::{Layout, MultiOptions, run_multi};
 use simulation::run::{self, Controls, Outputs, RunError, RunReport};
 use simulation::scenario::Scenario;
 use std::path::Path;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering::Relaxed};
 
 /// How a batch runs each case.
 #[derive(Debug, Clone, Default)]
@@ -38,7 +53,110 @@ impl Runner {
         }
     }
 
-    /// "in-process" or "three processes", for reports.
+    /// Runs `case` into its folder under `out`: its outcome.
+    pub fn run_case(&self, case: &Case, out: &Path) -> Result<Outcome, CaseError> {
+        self.run(&case.scenario, &out.join(&case.dir))
+            .map(|report| Outcome::of(&report, self))
+            .map_err(|source| CaseError::Run {
+                case: case.description.clone(),
+                source: Box::new(source),
+            })
+    }
+
+    /// Runs every case into its folder under `out`, `jobs.count` at once, and returns their
+    /// outcomes in the cases' order. After a failure no further case starts; those running
+    /// finish, and the error is that of the first failed case in the cases' order.
+    pub fn run_all(
+        &self,
+        cases: &[Case],
+        out: &Path,
+        jobs: &Jobs,
+    ) -> Result<Vec<Outcome>, CaseError> {
+        let n = cases.len();
+        let workers = jobs.count.get().min(n.max(1));
+        let bar = &jobs.progress;
+        bar.set_length(n as u64);
+        bar.set_position(0);
+        bar.set_message("0 running");
+        bar.reset_eta();
+        let next = AtomicUsize::new(0);
+        let running = AtomicUsize::new(0);
+        let failed = AtomicBool::new(false);
+        let slots: Mutex<Vec<Option<Result<Outcome, CaseError>>>> =
+            Mutex::new((0..n).map(|_| None).collect());
+        let shares = self.core_shares(workers);
+        std::thread::scope(|scope| {
+            for w in 0..workers {
+                let share = shares.get(w).cloned();
+                let (next, running, failed, slots) = (&next, &running, &failed, &slots);
+                scope.spawn(move || {
+                    // A share the system refuses leaves the worker where it was: slower, the
+                    // same bytes.
+                    let _pin = share.and_then(|cores| runtime::affinity::pin_to_cores(&cores).ok());
+                    while !failed.load(Relaxed) {
+                        let i = next.fetch_add(1, Relaxed);
+                        let Some(case) = cases.get(i) else { break };
+                        let now = running.fetch_add(1, Relaxed) + 1;
+                        bar.set_message(format!("{now} running"));
+                        let result = self.run_case(case, out);
+                        let now = running.fetch_sub(1, Relaxed) - 1;
+                        bar.set_message(format!("{now} running"));
+                        bar.inc(1);
+                        if result.is_err() {
+                            failed.store(true, Relaxed);
+                        }
+                        if let Ok(mut slots) = slots.lock() {
+                            slots[i] = Some(result);
+                        }
+                    }
+                });
+            }
+        });
+        bar.finish_and_clear();
+        let slots = slots.into_inner().unwrap_or_else(|e| e.into_inner());
+        let mut outcomes = Vec::with_capacity(n);
+        let mut first_missing = None;
+        for (i, slot) in slots.into_iter().enumerate() {
+            match slot {
+                Some(Ok(o)) => outcomes.push(o),
+                Some(Err(e)) => return Err(e),
+                None => {
+                    first_missing.get_or_insert(i);
+                }
+            }
+        }
+        match first_missing {
+            None => Ok(outcomes),
+            Some(i) => Err(CaseError::NotRun {
+                case: cases[i].description.clone(),
+            }),
+        }
+    }
+
+    /// The cores of each of `workers` workers: with three processes in the pair layout and
+    /// more than one worker, the cores this thread may use, split into `workers` contiguous
+    /// shares (one core each, round robin, when there are more workers than cores); otherwise
+    /// none (every worker where the scheduler puts it).
+    fn core_shares(&self, workers: usize) -> Vec<Vec<usize>> {
+        let Runner::Processes { options, .. } = self else {
+            return Vec::new();
+        };
+        let cores = runtime::affinity::allowed_cores();
+        if options.layout != Layout::Pair || workers < 2 || cores.len() < 2 {
+            return Vec::new();
+        }
+        (0..workers)
+            .map(|w| {
+                if cores.len() >= workers {
+                    cores[w * cores.len() / workers..(w + 1) * cores.len() / workers].to_vec()
+                } else {
+                    vec![cores[w % cores.len()]]
+                }
+            })
+            .collect()
+    }
+
+    /// "in-process" or "in three processes", for reports.
     pub fn describe(&self) -> &'static str {
         match self {
             Runner::InProcess => "in-process",

@@ -22,11 +22,14 @@
 //! [`super::runner`]) whose outputs are kept under
 //! `<out>/<scenario>/<controller>/<study>/`; the table reports the measures of `summary.json`
 //! (also as `<out>/sensitivity.csv`).
+//!
+//! The studies are a [`Study`] ([`Sensitivity`]): their cases run one after another, `--jobs`
+//! at once, or case by case with `supervisor sweep sensitivity` ([`super::study`]).
 
 use super::runner::Runner;
+use super::study::{Case, CaseError, Jobs, Outcome, Study};
 use controller::ControllerKind;
 use plant::VehicleParams;
-use simulation::run::RunError;
 use simulation::scenario::{Scenario, ScenarioError};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -86,14 +89,9 @@ pub enum SensitivityError {
         field: String,
         reason: String,
     },
-    /// A run failed.
-    #[error("{scenario} {controller} {study}: {source}")]
-    Run {
-        scenario: String,
-        controller: &'static str,
-        study: String,
-        source: Box<RunError>,
-    },
+    /// A case failed.
+    #[error(transparent)]
+    Case(#[from] CaseError),
     /// The output directory could not be created.
     #[error("{dir}: cannot create the output directory: {source}")]
     OutputDir { dir: String, source: std::io::Error },
@@ -211,7 +209,127 @@ fn variants(s: &Scenario, studies: &Studies) -> Result<Vec<(String, Scenario)>, 
     Ok(out)
 }
 
-/// Runs the studies over `scenarios`, writing outputs under `out`, and a Markdown table to `w`.
+/// The studies as a [`Study`]: for each scenario, each controller, each variant (nominal,
+/// mass, noise, delays), a case into `<scenario>/<controller>/<study>/`.
+#[derive(Debug, Clone)]
+pub struct Sensitivity {
+    cases: Vec<Case>,
+    /// Each case's scenario name, controller and study name.
+    keys: Vec<(String, ControllerKind, String)>,
+}
+
+impl Sensitivity {
+    /// The studies over the scenario files `scenarios`, every setting and every perturbed
+    /// model checked now.
+    pub fn new(scenarios: &[PathBuf], studies: &Studies) -> Result<Self, SensitivityError> {
+        if studies
+            .mass_factors
+            .iter()
+            .any(|f| !(f.is_finite() && *f > 0.0))
+        {
+            return Err(SensitivityError::Settings(
+                "every mass factor must be a positive number".into(),
+            ));
+        }
+        if !(studies.noise.is_finite() && (0.0..0.9).contains(&studies.noise)) {
+            return Err(SensitivityError::Settings(format!(
+                "the noise must be from 0 to 0.9 (a fraction of each parameter), got {}",
+                studies.noise
+            )));
+        }
+        let mut me = Self {
+            cases: Vec::new(),
+            keys: Vec::new(),
+        };
+        for path in scenarios {
+            let base = Scenario::from_file(path).map_err(Box::new)?;
+            for &kind in &studies.controllers {
+                let s = base.clone().with_controller(kind).map_err(Box::new)?;
+                for (study, v) in variants(&s, studies)? {
+                    me.cases.push(Case {
+                        description: format!("{} {} {study}", s.name, kind.name()),
+                        dir: Path::new(&s.name).join(kind.name()).join(&study),
+                        scenario: v,
+                    });
+                    me.keys.push((s.name.clone(), kind, study));
+                }
+            }
+        }
+        Ok(me)
+    }
+}
+
+impl Study for Sensitivity {
+    type Error = SensitivityError;
+
+    fn name(&self) -> &'static str {
+        "sensitivity"
+    }
+
+    fn cases(&self) -> &[Case] {
+        &self.cases
+    }
+
+    /// The table on `w` and as `sensitivity.csv`.
+    fn merge(
+        &self,
+        out: &Path,
+        outcomes: &[Outcome],
+        w: &mut dyn Write,
+    ) -> Result<(), SensitivityError> {
+        std::fs::create_dir_all(out).map_err(|source| SensitivityError::OutputDir {
+            dir: out.display().to_string(),
+            source,
+        })?;
+        writeln!(
+            w,
+            "| scenario | controller | study | spun | max abs beta (deg) | yaw-rate RMS error (rad/s) | max lateral deviation (m) | final speed (m/s) |"
+        )?;
+        writeln!(w, "|---|---|---|---|---|---|---|---|")?;
+        let rows = rows(&self.keys, outcomes);
+        for row in &rows {
+            writeln!(
+                w,
+                "| {} | {} | {} | {} | {:.1} | {:.4} | {:.2} | {:.1} |",
+                row.scenario,
+                row.controller,
+                row.study,
+                if row.spun { "**yes**" } else { "no" },
+                row.max_side_slip_deg,
+                row.yaw_rate_rms_error,
+                row.max_lateral_deviation_m,
+                row.final_speed
+            )?;
+        }
+        let file = out.join(SENSITIVITY_CSV);
+        super::compare::write_csv(&file, &rows).map_err(|source| SensitivityError::Csv {
+            file: file.display().to_string(),
+            source,
+        })?;
+        Ok(())
+    }
+}
+
+/// The table's rows: each case's names beside its outcome.
+fn rows(keys: &[(String, ControllerKind, String)], outcomes: &[Outcome]) -> Vec<Row> {
+    keys.iter()
+        .zip(outcomes)
+        .map(|((scenario, kind, study), m)| Row {
+            scenario: scenario.clone(),
+            controller: kind.name(),
+            study: study.clone(),
+            spun: m.spun,
+            max_side_slip_deg: m.max_abs_side_slip_deg,
+            yaw_rate_rms_error: m.yaw_rate_rms_error,
+            max_lateral_deviation_m: m.max_lateral_deviation_m,
+            final_speed: m.final_speed,
+        })
+        .collect()
+}
+
+/// Runs the studies over `scenarios` one case at a time, writing outputs under `out`, and a
+/// Markdown table to `w` ([`Sensitivity`] run by [`super::study::run`], which also runs cases
+/// at once); the table's rows.
 pub fn sensitivity(
     scenarios: &[PathBuf],
     out: &Path,
@@ -219,78 +337,10 @@ pub fn sensitivity(
     runner: &Runner,
     w: &mut dyn Write,
 ) -> Result<Vec<Row>, SensitivityError> {
-    if studies
-        .mass_factors
-        .iter()
-        .any(|f| !(f.is_finite() && *f > 0.0))
-    {
-        return Err(SensitivityError::Settings(
-            "every mass factor must be a positive number".into(),
-        ));
-    }
-    if !(studies.noise.is_finite() && (0.0..0.9).contains(&studies.noise)) {
-        return Err(SensitivityError::Settings(format!(
-            "the noise must be from 0 to 0.9 (a fraction of each parameter), got {}",
-            studies.noise
-        )));
-    }
-    std::fs::create_dir_all(out).map_err(|source| SensitivityError::OutputDir {
-        dir: out.display().to_string(),
-        source,
-    })?;
-    writeln!(
-        w,
-        "| scenario | controller | study | spun | max abs beta (deg) | yaw-rate RMS error (rad/s) | max lateral deviation (m) | final speed (m/s) |"
-    )?;
-    writeln!(w, "|---|---|---|---|---|---|---|---|")?;
-    let mut rows = Vec::new();
-    for path in scenarios {
-        let base = Scenario::from_file(path).map_err(Box::new)?;
-        for &kind in &studies.controllers {
-            let s = base.clone().with_controller(kind).map_err(Box::new)?;
-            for (study, v) in variants(&s, studies)? {
-                let dir = out.join(&s.name).join(kind.name()).join(&study);
-                let report = runner
-                    .run(&v, &dir)
-                    .map_err(|source| SensitivityError::Run {
-                        scenario: s.name.clone(),
-                        controller: kind.name(),
-                        study: study.clone(),
-                        source: Box::new(source),
-                    })?;
-                let m = &report.summary;
-                let row = Row {
-                    scenario: s.name.clone(),
-                    controller: kind.name(),
-                    study,
-                    spun: m.spun,
-                    max_side_slip_deg: m.max_abs_side_slip_deg,
-                    yaw_rate_rms_error: m.yaw_rate_rms_error,
-                    max_lateral_deviation_m: m.max_lateral_deviation_m,
-                    final_speed: m.final_speed,
-                };
-                writeln!(
-                    w,
-                    "| {} | {} | {} | {} | {:.1} | {:.4} | {:.2} | {:.1} |",
-                    row.scenario,
-                    row.controller,
-                    row.study,
-                    if row.spun { "**yes**" } else { "no" },
-                    row.max_side_slip_deg,
-                    row.yaw_rate_rms_error,
-                    row.max_lateral_deviation_m,
-                    row.final_speed
-                )?;
-                rows.push(row);
-            }
-        }
-    }
-    let file = out.join(SENSITIVITY_CSV);
-    super::compare::write_csv(&file, &rows).map_err(|source| SensitivityError::Csv {
-        file: file.display().to_string(),
-        source,
-    })?;
-    Ok(rows)
+    let study = Sensitivity::new(scenarios, studies)?;
+    let outcomes = runner.run_all(study.cases(), out, &Jobs::one())?;
+    study.merge(out, &outcomes, w)?;
+    Ok(rows(&study.keys, &outcomes))
 }
 
 #[cfg(test)]
