@@ -11,7 +11,7 @@ use crate::tools::compare::Compare;
 use crate::tools::results::{Parts, Results};
 use crate::tools::runner::Runner;
 use crate::tools::sensitivity::{Sensitivity, Studies};
-use crate::tools::study::{self, Jobs};
+use crate::tools::study::Jobs;
 use clap::Args;
 use runtime::supervisor::{DEFAULT_WAIT, Layout, MultiOptions};
 use std::io::Write;
@@ -240,7 +240,9 @@ pub struct SensitivityArgs {
 pub fn compare(args: CompareArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
     let runner = runner(&args.processes)?;
     let study = args.study.study()?;
-    study::run(&study, &args.out, &runner, &args.jobs.jobs(), stdout).map_err(Box::new)?;
+    runner
+        .run_study(&study, &args.out, &args.jobs.jobs(), stdout)
+        .map_err(Box::new)?;
     Ok(())
 }
 
@@ -248,7 +250,9 @@ pub fn compare(args: CompareArgs, stdout: &mut dyn Write) -> Result<(), CliError
 pub fn results(args: ResultsArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
     let runner = runner(&args.processes)?;
     let study = args.study.study(&runner)?;
-    study::run(&study, &args.out, &runner, &args.jobs.jobs(), stdout).map_err(Box::new)?;
+    runner
+        .run_study(&study, &args.out, &args.jobs.jobs(), stdout)
+        .map_err(Box::new)?;
     Ok(())
 }
 
@@ -256,6 +260,8 @@ pub fn results(args: ResultsArgs, stdout: &mut dyn Write) -> Result<(), CliError
 pub fn sensitivity(args: SensitivityArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
     let runner = runner(&args.processes)?;
     let study = args.study.study()?;
-    study::run(&study, &args.out, &runner, &args.jobs.jobs(), stdout).map_err(Box::new)?;
+    runner
+        .run_study(&study, &args.out, &args.jobs.jobs(), stdout)
+        .map_err(Box::new)?;
     Ok(())
 }

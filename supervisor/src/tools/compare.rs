@@ -217,12 +217,12 @@ impl Study for Compare {
 }
 
 /// Runs every controller over `scenarios` one case at a time, writing outputs under `out`, and
-/// the table to `w` ([`Compare`] run by [`super::study::run`], which also runs cases at once).
+/// the table to `w` ([`Compare`] run by [`Runner::run_study`], which also runs cases at once).
 pub fn compare(
     scenarios: &[PathBuf],
     out: &Path,
     runner: &Runner,
     w: &mut dyn Write,
 ) -> Result<(), CompareError> {
-    super::study::run(&Compare::new(scenarios)?, out, runner, &Jobs::one(), w)
+    runner.run_study(&Compare::new(scenarios)?, out, &Jobs::one(), w)
 }

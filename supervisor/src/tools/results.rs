@@ -226,7 +226,7 @@ impl Study for Results {
         let mut md = String::new();
         md.push_str(&format!(
             "# Results\n\nMade by `supervisor results`; every run is {} and ",
-            super::study::describe_runs(outcomes, self.runner)
+            Runner::describe_outcomes(outcomes, self.runner)
         ));
         md.push_str("deterministic (but for the wall-time column).\n\n");
         md.push_str("## Every controller over the cases\n\n");
@@ -265,6 +265,6 @@ pub fn results(
     jobs: &Jobs,
 ) -> Result<PathBuf, ResultsError> {
     let study = Results::new(parts, runner)?;
-    super::study::run(&study, out, runner, jobs, &mut std::io::sink())?;
+    runner.run_study(&study, out, jobs, &mut std::io::sink())?;
     Ok(out.join(RESULTS_FILE))
 }

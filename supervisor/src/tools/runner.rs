@@ -14,7 +14,7 @@
 //! (its launches inherit it): on 2 cores with 2 jobs, each case's three processes take turns on
 //! one core, instead of every case's plant and controller piling onto the last core.
 
-use super::study::{Case, CaseError, Jobs, Outcome};
+use super::study::{Case, CaseError, Jobs, Outcome, Study};
 use runtime::supervisor::{Layout, MultiOptions, run_multi};
 use simulation::run::{self, Controls, Outputs, RunError, RunReport};
 use simulation::scenario::Scenario;
@@ -56,7 +56,7 @@ impl Runner {
     /// Runs `case` into its folder under `out`: its outcome.
     pub fn run_case(&self, case: &Case, out: &Path) -> Result<Outcome, CaseError> {
         self.run(&case.scenario, &out.join(&case.dir))
-            .map(|report| Outcome::of(&report, self))
+            .map(|report| Outcome::of(&report, matches!(self, Runner::Processes { .. })))
             .map_err(|source| CaseError::Run {
                 case: case.description.clone(),
                 source: Box::new(source),
@@ -145,15 +145,32 @@ impl Runner {
         if options.layout != Layout::Pair || workers < 2 || cores.len() < 2 {
             return Vec::new();
         }
-        (0..workers)
-            .map(|w| {
-                if cores.len() >= workers {
-                    cores[w * cores.len() / workers..(w + 1) * cores.len() / workers].to_vec()
-                } else {
-                    vec![cores[w % cores.len()]]
-                }
-            })
-            .collect()
+        shares(&cores, workers)
+    }
+
+    /// Runs every case of `study` into `out` (`jobs` at once) and merges the outcomes into its
+    /// tables: the one-command study.
+    pub fn run_study<S: Study>(
+        &self,
+        study: &S,
+        out: &Path,
+        jobs: &Jobs,
+        w: &mut dyn std::io::Write,
+    ) -> Result<(), S::Error> {
+        let outcomes = self.run_all(study.cases(), out, jobs)?;
+        study.merge(out, &outcomes, w)
+    }
+
+    /// How `outcomes` ran, for a report: as [`Runner::describe`] says, or both ways when a
+    /// collected sweep mixed them; `fallback` when there are none.
+    pub fn describe_outcomes(outcomes: &[Outcome], fallback: &'static str) -> &'static str {
+        let processes = outcomes.iter().filter(|o| o.processes).count();
+        match processes {
+            _ if outcomes.is_empty() => fallback,
+            0 => Runner::InProcess.describe(),
+            n if n == outcomes.len() => "in three processes",
+            _ => "in-process or in three processes (case by case)",
+        }
     }
 
     /// "in-process" or "in three processes", for reports.
@@ -162,5 +179,38 @@ impl Runner {
             Runner::InProcess => "in-process",
             Runner::Processes { .. } => "in three processes",
         }
+    }
+}
+
+/// `cores` split into `workers` contiguous shares, or one core each, round robin, when there
+/// are more workers than cores.
+/// No cores, no shares.
+fn shares(cores: &[usize], workers: usize) -> Vec<Vec<usize>> {
+    if cores.is_empty() {
+        return Vec::new();
+    }
+    (0..workers)
+        .map(|w| {
+            if cores.len() >= workers {
+                cores[w * cores.len() / workers..(w + 1) * cores.len() / workers].to_vec()
+            } else {
+                vec![cores[w % cores.len()]]
+            }
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::shares;
+
+    #[test]
+    fn workers_get_disjoint_shares_of_the_cores_while_there_are_enough() {
+        assert_eq!(shares(&[0, 1], 2), [vec![0], vec![1]]);
+        assert_eq!(shares(&[0, 1, 2, 3, 4], 2), [vec![0, 1], vec![2, 3, 4]]);
+        assert_eq!(shares(&[2, 5, 7], 3), [vec![2], vec![5], vec![7]]);
+        // More workers than cores: one core each, in turn.
+        assert_eq!(shares(&[0, 1], 3), [vec![0], vec![1], vec![0]]);
+        assert!(shares(&[], 2).is_empty());
     }
 }

@@ -328,7 +328,7 @@ fn rows(keys: &[(String, ControllerKind, String)], outcomes: &[Outcome]) -> Vec<
 }
 
 /// Runs the studies over `scenarios` one case at a time, writing outputs under `out`, and a
-/// Markdown table to `w` ([`Sensitivity`] run by [`super::study::run`], which also runs cases
+/// Markdown table to `w` ([`Sensitivity`] run by [`Runner::run_study`], which also runs cases
 /// at once); the table's rows.
 pub fn sensitivity(
     scenarios: &[PathBuf],

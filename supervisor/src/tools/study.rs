@@ -5,7 +5,7 @@
 //! Keeping the cases apart from how they run is what lets one study run three ways with the
 //! same bytes out:
 //! - one command, the cases one after another or `--jobs N` at once
-//!   ([`super::runner::Runner::run_all`]: outcomes collected by case index, the tables written in
+//!   ([`super::runner::Runner::run_all`], [`super::runner::Runner::run_study`]: outcomes collected by case index, the tables written in
 //!   index order after the last case);
 //! - case by case, in separate processes or on a cluster's nodes ([`super::sweep`]: each case
 //!   writes its outcome beside its run outputs, a last step merges them).
@@ -22,12 +22,11 @@
 //!    outcomes in that order. If a table needs a measure [`Outcome`] lacks, add it there (from
 //!    `summary.json`'s [`simulation::record::Summary`]). [`super::compare::Compare`] is the
 //!    smallest example.
-//! 2. Its command in `cli::studies`: parse, build the study, call [`run`] with the
-//!    [`super::runner::Runner`] and [`Jobs`] the shared options give.
+//! 2. Its command in `cli::studies`: parse, build the study, call
+//!    [`super::runner::Runner::run_study`] with the [`Jobs`] the shared options give.
 //! 3. A variant of `cli::sweep::SweepStudy` with the same definition arguments, so that
 //!    `supervisor sweep <study> --list | --case <i> | --collect <dir>` knows it.
 
-use super::runner::Runner;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use simulation::run::{RunError, RunReport};
 use simulation::scenario::Scenario;
@@ -74,8 +73,8 @@ pub struct Outcome {
 }
 
 impl Outcome {
-    /// The outcome of a run's report, run as `runner` says.
-    pub fn of(report: &RunReport, runner: &Runner) -> Self {
+    /// The outcome of a run's report, run as three processes or not.
+    pub fn of(report: &RunReport, processes: bool) -> Self {
         let m = &report.summary;
         Self {
             spun: m.spun,
@@ -87,25 +86,13 @@ impl Outcome {
             final_speed: m.final_speed,
             wall_time_s: report.timing.wall_time_s,
             steps: report.timing.steps,
-            processes: matches!(runner, Runner::Processes { .. }),
+            processes,
         }
     }
 
     /// Wall time per plant step \[µs\].
     pub fn wall_us_per_step(&self) -> f64 {
         1e6 * self.wall_time_s / self.steps.max(1) as f64
-    }
-}
-
-/// How outcomes ran, for a report: "in-process", "in three processes", or both when a
-/// collected sweep mixed them; `fallback` when there are none.
-pub fn describe_runs(outcomes: &[Outcome], fallback: &'static str) -> &'static str {
-    let processes = outcomes.iter().filter(|o| o.processes).count();
-    match processes {
-        _ if outcomes.is_empty() => fallback,
-        0 => Runner::InProcess.describe(),
-        n if n == outcomes.len() => "in three processes",
-        _ => "in-process or in three processes (case by case)",
     }
 }
 
@@ -186,17 +173,4 @@ impl Jobs {
 /// use), 1 if unknown.
 pub fn default_jobs() -> NonZeroUsize {
     std::thread::available_parallelism().unwrap_or(NonZeroUsize::MIN)
-}
-
-/// Runs every case of `study` into `out` (`jobs` at once) and merges the outcomes: the
-/// one-command study.
-pub fn run<S: Study>(
-    study: &S,
-    out: &Path,
-    runner: &Runner,
-    jobs: &Jobs,
-    w: &mut dyn Write,
-) -> Result<(), S::Error> {
-    let outcomes = runner.run_all(study.cases(), out, jobs)?;
-    study.merge(out, &outcomes, w)
 }
