@@ -75,9 +75,9 @@ impl Runner {
         let n = cases.len();
         let workers = jobs.count.get().min(n.max(1));
         let bar = &jobs.progress;
+        bar.set_message("0 running");
         bar.set_length(n as u64);
         bar.set_position(0);
-        bar.set_message("0 running");
         bar.reset_eta();
         let next = AtomicUsize::new(0);
         let running = AtomicUsize::new(0);
@@ -100,8 +100,8 @@ impl Runner {
                         bar.set_message(format!("{now} running"));
                         let result = self.run_case(case, out);
                         let now = running.fetch_sub(1, Relaxed) - 1;
-                        bar.set_message(format!("{now} running"));
                         bar.inc(1);
+                        bar.set_message(format!("{now} running"));
                         if result.is_err() {
                             failed.store(true, Relaxed);
                         }

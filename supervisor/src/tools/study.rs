@@ -20,7 +20,7 @@
 //!    every run in a fixed order (build the list once, in its constructor, so that a wrong
 //!    setting is refused before anything runs), [`Study::merge`] writes its tables from the
 //!    outcomes in that order. If a table needs a measure [`Outcome`] lacks, add it there (from
-//!    `summary.json`'s [`simulation::record::Summary`]). [`super::compare::Compare`] is the
+//!    `summary.json`'s [`simulation::record::summary::Summary`]). [`super::compare::Compare`] is the
 //!    smallest example.
 //! 2. Its command in `cli::studies`: parse, build the study, call
 //!    [`super::runner::Runner::run_study`] with the [`Jobs`] the shared options give.
@@ -161,7 +161,8 @@ impl Jobs {
         };
         let progress = ProgressBar::with_draw_target(None, target);
         if let Ok(style) = ProgressStyle::with_template(
-            "{elapsed_precise} [{bar:30}] {pos}/{len} cases done, {msg}, about {eta} to go",
+            // Under 80 columns for a 3-digit study: a longer line wraps and redraws badly.
+            "{elapsed_precise} [{bar:24}] {pos}/{len} cases done, {msg}, ETA {eta}",
         ) {
             progress.set_style(style.progress_chars("=> "));
         }
