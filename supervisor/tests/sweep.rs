@@ -360,3 +360,77 @@ fn sweep_refuses_a_case_without_an_output_directory_and_two_steps_at_once() {
         assert!(text(&o.stderr).contains("error"), "{args:?}");
     }
 }
+
+/// A stand-in for Slurm's `sbatch` on this machine: it runs an array job's tasks one after
+/// another with `SLURM_ARRAY_TASK_ID` set (every index of `--array=<first>-<last>[%<max>]`),
+/// any other job once, and prints a job id as `--parsable` does. What it checks is the deploy
+/// scripts' own part: the count of cases, the index range, the arguments they pass on.
+const FAKE_SBATCH: &str = r#"#!/bin/bash
+set -euo pipefail
+array=""
+while [[ "$1" == --* ]]; do
+  case "$1" in --array=*) array="${1#--array=}" ;; esac
+  shift
+done
+script="$1"
+shift
+if [ -n "$array" ]; then
+  range="${array%%\%*}"
+  for i in $(seq "${range%-*}" "${range#*-}"); do
+    SLURM_ARRAY_TASK_ID="$i" bash "$script" "$@" >/dev/null
+  done
+  echo 101
+else
+  bash "$script" "$@" > "$FAKE_SBATCH_OUT"
+  echo 102
+fi
+"#;
+
+#[test]
+fn the_slurm_scripts_run_a_study_as_a_job_array_and_collect_its_tables() {
+    let dir = tempfile::tempdir().unwrap();
+    let study = sensitivity_study(dir.path(), "1");
+    let study: Vec<&str> = study.iter().map(String::as_str).collect();
+    let bin = dir.path().join("bin");
+    std::fs::create_dir_all(&bin).unwrap();
+    let sbatch = bin.join("sbatch");
+    std::fs::write(&sbatch, FAKE_SBATCH).unwrap();
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::set_permissions(&sbatch, std::fs::Permissions::from_mode(0o755)).unwrap();
+    let path = format!(
+        "{}:{}",
+        bin.display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
+
+    let whole = dir.path().join("whole");
+    let mut args = vec!["sensitivity", "--out", whole.to_str().unwrap()];
+    args.extend(&study);
+    let one_command = ok(supervisor(&args), "sensitivity");
+
+    let swept = dir.path().join("swept");
+    let printed = dir.path().join("collect.out");
+    let o = Command::new("bash")
+        .arg(repo().join("deploy/slurm/submit.sh"))
+        .arg(&swept)
+        .arg("sensitivity")
+        .args(&study)
+        .env("PATH", path)
+        .env("SUPERVISOR", env!("CARGO_BIN_EXE_supervisor"))
+        .env("FAKE_SBATCH_OUT", &printed)
+        .output()
+        .unwrap();
+    let o = ok(o, "submit.sh");
+    assert_eq!(
+        text(&o.stdout).trim(),
+        format!(
+            "8 cases: array job 101, collect job 102; tables in {}",
+            swept.display()
+        )
+    );
+    assert_eq!(
+        std::fs::read_to_string(&printed).unwrap(),
+        text(&one_command.stdout)
+    );
+    assert_same_outputs(&whole, &swept, Some("sweep-case.json"));
+}
