@@ -1,6 +1,8 @@
 # The supervisor and the bundled scenarios, vehicles and controllers, for deploy/kubernetes/.
 #   docker build -f deploy/Dockerfile -t <registry>/vdyn-supervisor:<tag> .
-FROM rust:1.89-bookworm AS build
+# (BuildKit reads deploy/Dockerfile.dockerignore: target/ stays out of the context.)
+# The latest stable toolchain (the workspace needs 1.89 or later).
+FROM rust:1-bookworm AS build
 WORKDIR /src
 COPY . .
 RUN cargo build --release --locked -p supervisor
