@@ -27,6 +27,7 @@ pub mod realtime_study;
 pub mod replay;
 pub mod run;
 pub mod studies;
+pub mod sweep;
 pub mod tire;
 
 pub use error::CliError;
@@ -64,6 +65,9 @@ pub enum Command {
     /// loads and layouts, then the lock-step with the seeded `[delay]` jitter fitted to each
     /// run's measured command delays; a Markdown and a CSV table.
     RealtimeStudy(realtime_study::RealtimeStudyArgs),
+    /// A study case by case, for a cluster's job arrays: list its cases, run one into its own
+    /// folder, or collect the finished ones into the study's tables.
+    Sweep(sweep::SweepArgs),
     /// Turn a binary trace (trace.bin) back into trace.csv and summary.json, or check it against
     /// a rerun of its scenario.
     Replay(replay::ReplayArgs),
@@ -100,6 +104,7 @@ pub fn execute(cli: Cli, stdout: &mut dyn Write) -> Result<(), CliError> {
         Command::Results(args) => studies::results(args, stdout),
         Command::Sensitivity(args) => studies::sensitivity(args, stdout),
         Command::RealtimeStudy(args) => realtime_study::realtime_study(args, stdout),
+        Command::Sweep(args) => sweep::sweep(args, stdout),
         Command::Bench(args) => bench::bench(args, stdout),
         Command::PlantProcess(args) => child::child(args, runtime::wire::Role::Plant),
         Command::ControllerProcess(args) => child::child(args, runtime::wire::Role::Controller),
