@@ -30,7 +30,7 @@ use simulation::run::Observer;
 use simulation::scenario::Scenario;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 /// Samples a monitor's queue holds: a monitor polling every 10 ms keeps up with a run that
 /// records 12 800 rows per second; a slower one loses the oldest, never the run's time.
@@ -44,12 +44,39 @@ pub fn absolute(dir: &Path) -> PathBuf {
     std::path::absolute(dir).unwrap_or_else(|_| dir.to_path_buf())
 }
 
+/// The sample a run's rows are published in, before its first row: the run's names, steps,
+/// obstacle and output directory (what [`MonitorPublisher`] sends with every row; a test of a
+/// monitor's view builds its samples from it).
+pub fn sample_template(scenario: &Scenario, out_dir: &Path) -> MonitorSample {
+    let mut template = MonitorSample {
+        steps: scenario.steps,
+        pid: std::process::id(),
+        ..MonitorSample::default()
+    };
+    template.scenario_len = write_text(&mut template.scenario, &scenario.name);
+    template.controller_len = write_text(
+        &mut template.controller,
+        scenario.closed_loop.controller.name(),
+    );
+    if let Some(o) = &scenario.closed_loop.obstacle {
+        template.has_obstacle = 1;
+        template.obstacle = [o.x_min, o.x_max, o.y_min, o.y_max];
+    }
+    let dir = absolute(out_dir);
+    template.out_dir_len = write_text(&mut template.out_dir, &dir.to_string_lossy());
+    template
+}
+
 /// The supervisor's end: publishes every recorded row of a run.
 pub struct MonitorPublisher {
     _node: Node<Svc>,
     _service: PortFactory<Svc, MonitorSample, ()>,
     publisher: Publisher<Svc, MonitorSample, ()>,
     template: MonitorSample,
+    /// When the service was created: the origin of [`MonitorSample::wall_time`].
+    opened: Instant,
+    /// The previous row's publication, for [`MonitorSample::step_wall_time`].
+    last: Option<(Instant, u64)>,
     /// Rows a monitor could not be given (no free sample): never the run's concern.
     pub dropped: u64,
 }
@@ -78,28 +105,29 @@ impl MonitorPublisher {
             .max_loaned_samples(1)
             .create()
             .map_err(service_error(&full, "create a publisher"))?;
-        let mut template = MonitorSample {
-            steps: scenario.steps,
-            pid: std::process::id(),
-            ..MonitorSample::default()
-        };
-        template.scenario_len = write_text(&mut template.scenario, &scenario.name);
-        template.controller_len = write_text(
-            &mut template.controller,
-            scenario.closed_loop.controller.name(),
-        );
-        let dir = absolute(out_dir);
-        template.out_dir_len = write_text(&mut template.out_dir, &dir.to_string_lossy());
+        let template = sample_template(scenario, out_dir);
         Ok(Self {
             _node: node,
             _service: service,
             publisher,
             template,
+            opened: Instant::now(),
+            last: None,
             dropped: 0,
         })
     }
 
     fn publish(&mut self, state: u32, truth: &TruthState, row: &LoopRow) {
+        // One clock read a recorded row (a vDSO call, no system call): the pace a monitor shows.
+        let now = Instant::now();
+        self.template.wall_time = now.duration_since(self.opened).as_secs_f64();
+        self.template.step_wall_time = match self.last {
+            Some((then, step)) if truth.step > step => {
+                now.duration_since(then).as_secs_f64() / (truth.step - step) as f64
+            }
+            _ => self.template.step_wall_time,
+        };
+        self.last = Some((now, truth.step));
         self.template.state = state;
         self.template.truth = *truth;
         self.template.row = row.values();

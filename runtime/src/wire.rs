@@ -34,9 +34,10 @@ use simulation::record::trace::LOOP_COLUMNS;
 use simulation::step::{Secrets, StepRequest};
 
 /// The wire contract's version: a child of another version is refused at the handshake.
-/// 3: the plant drives its own steps in a granted window and streams records (2: the supervisor
-/// sent every step; 1: the children read the scenario file).
-pub const WIRE_VERSION: u32 = 3;
+/// 4: the monitor sample carries the obstacle and the run's wall-clock pace (3: the plant drives
+/// its own steps in a granted window and streams records; 2: the supervisor sent every step; 1:
+/// the children read the scenario file).
+pub const WIRE_VERSION: u32 = 4;
 
 /// The three processes of a run, as they name each other in messages.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -336,7 +337,7 @@ pub const PATH_LEN: usize = 512;
 /// on a lossy service (safe overflow): a slow, stopped or killed monitor never holds the run.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, ZeroCopySend)]
-#[type_name("vdyn::wire::Monitor@1")]
+#[type_name("vdyn::wire::Monitor@2")]
 pub struct MonitorSample {
     /// [`run_state::RUNNING`], [`run_state::COMPLETED`] or [`run_state::STOPPED`].
     pub state: u32,
@@ -350,13 +351,21 @@ pub struct MonitorSample {
     pub controller_len: u32,
     /// Bytes of `out_dir` in use.
     pub out_dir_len: u32,
-    /// Always 0: fills the 4 bytes before the 8-byte-aligned `truth` that would otherwise be
-    /// padding.
-    pub reserved: u32,
+    /// 1: the scenario has an obstacle ([`Self::obstacle`]); 0: none. It also fills the 4 bytes
+    /// before the 8-byte-aligned `truth` that would otherwise be padding.
+    pub has_obstacle: u32,
     /// The truth of the row.
     pub truth: TruthState,
     /// The closed-loop values of the row ([`simulation::record::trace::LoopRow::values`]).
     pub row: [f64; LOOP_COLUMNS.len()],
+    /// The obstacle's box, `[x_min, x_max, y_min, y_max]` \[m\] (zeros without one).
+    pub obstacle: [f64; 4],
+    /// Wall-clock seconds from the monitor service's creation to this row's publication (never
+    /// in the trace: wall time is not deterministic).
+    pub wall_time: f64,
+    /// Wall-clock seconds per step between the previous row's publication and this one's: the
+    /// run's step latency as a monitor can see it (0 for the first row).
+    pub step_wall_time: f64,
     /// The scenario's name, UTF-8.
     pub scenario: [u8; NAME_LEN],
     /// The controller's name, UTF-8.
@@ -374,9 +383,12 @@ impl Default for MonitorSample {
             pid: 0,
             controller_len: 0,
             out_dir_len: 0,
-            reserved: 0,
+            has_obstacle: 0,
             truth: TruthState::default(),
             row: [0.0; LOOP_COLUMNS.len()],
+            obstacle: [0.0; 4],
+            wall_time: 0.0,
+            step_wall_time: 0.0,
             scenario: [0; NAME_LEN],
             controller: [0; NAME_LEN],
             out_dir: [0; PATH_LEN],

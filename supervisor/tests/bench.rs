@@ -148,17 +148,21 @@ fn a_short_lockstep_reports_each_layout_and_wait_with_its_handoff() {
     }
     expected.push(("lock-step", "pinned", "block"));
     let default_layout = if pair { "pair" } else { "free" };
+    // With the CSV monitor, then with the live terminal monitor.
+    expected.push(("lock-step", default_layout, "yield-then-block:200"));
     expected.push(("lock-step", default_layout, "yield-then-block:200"));
     assert_eq!(names(&rows), owned(&expected), "rows");
-    let monitored: Vec<bool> = rows
+    let monitors: Vec<(bool, Value)> = rows
         .iter()
-        .map(|e| e["monitored"].as_bool().unwrap())
+        .map(|e| (e["monitored"].as_bool().unwrap(), e["monitor"].clone()))
         .collect();
+    let n = rows.len();
     assert!(
-        monitored[..rows.len() - 1].iter().all(|m| !m),
-        "{monitored:?}"
+        monitors[..n - 2].iter().all(|m| !m.0 && m.1.is_null()),
+        "{monitors:?}"
     );
-    assert!(monitored[rows.len() - 1]);
+    assert_eq!(monitors[n - 2], (true, Value::from("csv")));
+    assert_eq!(monitors[n - 1], (true, Value::from("tui")));
     let mut handoffs = Vec::new();
     for e in &rows {
         // 0.5 s of 0.5 ms steps.
@@ -180,11 +184,12 @@ fn a_short_lockstep_reports_each_layout_and_wait_with_its_handoff() {
     assert_eq!(rows[0]["processes"], 1);
     assert_eq!(rows[1]["processes"], 3);
     // The pinned run runs on one core; the monitored one counts the monitor's process.
-    let pinned = &rows[rows.len() - 2];
+    let pinned = &rows[rows.len() - 3];
     assert_eq!(
         (pinned["processes"].as_u64(), pinned["cores"].as_u64()),
         (Some(3), Some(1))
     );
+    assert_eq!(rows[rows.len() - 2]["processes"], 4);
     assert_eq!(rows[rows.len() - 1]["processes"], 4);
     // The steps ratio needs only the lock-step; the hand-off ratio needs the ping-pong too.
     let ratios = &r["ratios"];

@@ -47,6 +47,18 @@ pub enum CliError {
     /// The monitor could not attach, or its run went away.
     #[error("monitor: {0}")]
     Monitor(#[from] runtime::monitor::MonitorError),
+    /// The live monitor's terminal could not be set up.
+    #[error("monitor: {0}")]
+    Terminal(#[from] crate::tools::tui::terminal::TerminalError),
+    /// The run's supervisor went away while the live monitor watched (shown, then reported).
+    #[error("monitor: {0}")]
+    RunGone(String),
+    /// The live monitor failed while it watched.
+    #[error("monitor: {0}")]
+    Watch(#[from] crate::tools::tui::live::WatchError),
+    /// A run's recording could not be exported.
+    #[error("export: {0}")]
+    Export(#[from] crate::tools::export::ExportError),
     /// A child process could not run its role (its message is printed by the child).
     #[error("{0}")]
     Child(String),

@@ -20,6 +20,7 @@ pub mod bench;
 pub mod child;
 pub mod controls;
 mod error;
+pub mod export;
 pub mod monitor;
 mod options;
 pub mod plot;
@@ -65,9 +66,12 @@ pub enum Command {
     /// Draw the thesis' figures (SVG) of one or more runs, overlaid: yaw rate against its
     /// reference, path, side slip, actuators, roll and pitch, ‖θ‖.
     Plot(plot::PlotArgs),
-    /// Attach to a running simulation and show it live (read-only; detach with Ctrl-C), or list
-    /// the running simulations.
+    /// Attach to a running simulation and show it live (read-only; detach with Ctrl-C), as
+    /// status lines, CSV rows or live plots (--tui), or list the running simulations.
     Monitor(monitor::MonitorArgs),
+    /// Write a run's recording (trace.csv, and trace.bin at every step) as an MCAP file with
+    /// JSON-schema channels, for Foxglove and the ROS 2 tools.
+    Export(export::ExportArgs),
     /// Measure round-trip latencies on this machine: iceoryx2 pub-sub with each wait strategy
     /// and a UNIX socket between two processes, then the lock-step itself; print a Markdown table
     /// (µs) and optionally write every number as JSON.
@@ -91,6 +95,7 @@ pub fn execute(cli: Cli, stdout: &mut dyn Write) -> Result<(), CliError> {
         Command::Replay(args) => replay::replay(args, stdout),
         Command::Monitor(args) => monitor::monitor(args, stdout),
         Command::Plot(args) => plot::plot(args, stdout),
+        Command::Export(args) => export::export(args, stdout),
         Command::Compare(args) => studies::compare(args, stdout),
         Command::Results(args) => studies::results(args, stdout),
         Command::Sensitivity(args) => studies::sensitivity(args, stdout),

@@ -1,13 +1,16 @@
-//! `supervisor monitor`: attach to a running simulation, read-only, and show it; or list them.
+//! `supervisor monitor`: attach to a running simulation, read-only, and show it (status lines,
+//! trace rows as CSV, or live plots with `--tui`); or list them.
 
 use super::controls;
 use super::error::CliError;
 use super::options::seconds;
+use crate::tools::tui;
+use crate::tools::tui::view::{MonitorView, RunEnd, RunHeader};
 use clap::Args;
 use runtime::monitor;
 use runtime::wire::{MonitorSample, run_state};
 use simulation::record::trace::{LoopRow, TraceWriter};
-use std::io::Write;
+use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
@@ -23,9 +26,18 @@ pub struct MonitorArgs {
     /// Print every row received as trace.csv rows (the same columns and bytes), header first.
     #[arg(long)]
     pub csv: bool,
-    /// Seconds between status lines (without --csv).
-    #[arg(long, default_value_t = 0.5)]
-    pub period: f64,
+    /// Draw the run live in the terminal: yaw rate against its reference, side slip, the path
+    /// with the obstacle, the steering angles and torques, ‖θ‖, speed, step latency, progress.
+    /// Keys: p pauses the view, Tab or 1-3 switch panels, q quits (the run goes on).
+    #[arg(long, conflicts_with = "csv")]
+    pub tui: bool,
+    /// With --tui: draw frames of this size (`<columns>x<rows>`) to standard output, without a
+    /// terminal or keys, and leave when the run ends (what `supervisor bench` measures).
+    #[arg(long, requires = "tui", hide = true)]
+    pub headless: Option<String>,
+    /// Seconds between status lines (without --csv), or between frames (--tui).
+    #[arg(long)]
+    pub period: Option<f64>,
     /// Seconds to wait for the run to appear.
     #[arg(long, default_value_t = 10.0)]
     pub wait_for: f64,
@@ -33,8 +45,9 @@ pub struct MonitorArgs {
 
 /// `supervisor monitor`: list the runs, or attach to one and print it until it ends.
 pub fn monitor(args: MonitorArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
-    // A status line more often than every 10 ms would only burn the core the run needs.
-    let period = seconds(args.period, "period", 0.01)?;
+    // A status line or frame more often than every 10 ms would only burn the core the run needs.
+    let default_period = if args.tui { 0.1 } else { 0.5 };
+    let period = seconds(args.period.unwrap_or(default_period), "period", 0.01)?;
     let wait = seconds(args.wait_for, "wait-for", 0.0)?;
     let out = |e: std::io::Error| CliError::Stdout(e);
     if args.list {
@@ -57,11 +70,17 @@ pub fn monitor(args: MonitorArgs, stdout: &mut dyn Write) -> Result<(), CliError
         }
         return Ok(());
     }
+    if args.tui && args.headless.is_none() && !std::io::stdout().is_terminal() {
+        return Err(tui::terminal::TerminalError::NotATerminal.into());
+    }
     let controls = controls::shared();
     // Off the core where a run's plant and controller take turns (the pair layout's): a monitor
     // that took it would stall their hand-offs.
     let _pin = runtime::affinity::pin_off_the_pair_core();
     let mut m = monitor::Monitor::attach(args.out.as_deref(), wait)?;
+    if args.tui {
+        return live(&mut m, args.headless.as_deref(), period, controls, stdout);
+    }
     /// Where the monitor writes: trace rows, or status lines.
     enum Sink<'a> {
         Csv(Box<TraceWriter<&'a mut dyn Write>>),
@@ -133,6 +152,80 @@ pub fn monitor(args: MonitorArgs, stdout: &mut dyn Write) -> Result<(), CliError
         }
         std::thread::sleep(poll);
     }
+}
+
+/// `--tui`: the live monitor on this terminal (or headless), then one line saying how it ended.
+fn live(
+    m: &mut monitor::Monitor,
+    headless: Option<&str>,
+    frame_period: Duration,
+    controls: &simulation::run::Controls,
+    stdout: &mut dyn Write,
+) -> Result<(), CliError> {
+    let mut view = MonitorView::new(RunHeader {
+        scenario: m.info.scenario.clone(),
+        controller: m.info.controller.clone(),
+        out_dir: m.info.out_dir.display().to_string(),
+        steps: m.info.steps,
+        obstacle: None,
+    });
+    let stop = || controls.stopped();
+    match headless {
+        Some(size) => {
+            let (w, h) = size
+                .split_once('x')
+                .and_then(|(w, h)| Some((w.parse::<u16>().ok()?, h.parse::<u16>().ok()?)))
+                .filter(|&(w, h)| (20..=1000).contains(&w) && (10..=1000).contains(&h))
+                .ok_or_else(|| {
+                    CliError::Option(format!(
+                        "--headless must be <columns>x<rows>, 20 to 1000 columns and 10 to 1000 \
+                         rows, got {size}"
+                    ))
+                })?;
+            let mut terminal = tui::terminal::headless(w, h).map_err(CliError::Stdout)?;
+            let mut keys = |t: Duration| {
+                std::thread::sleep(t);
+                Ok(None)
+            };
+            tui::live::watch(
+                &mut terminal,
+                m,
+                &mut view,
+                tui::live::WatchOptions {
+                    frame_period,
+                    leave_at_end: true,
+                    keys: &mut keys,
+                    stop: &stop,
+                },
+            )?;
+        }
+        None => {
+            let mut screen = tui::terminal::Interactive::enter()?;
+            tui::live::watch(
+                &mut screen.terminal,
+                m,
+                &mut view,
+                tui::live::WatchOptions {
+                    frame_period,
+                    leave_at_end: false,
+                    keys: &mut tui::terminal::read_key,
+                    stop: &stop,
+                },
+            )?;
+            // The terminal is restored before the last line is printed.
+            drop(screen);
+        }
+    }
+    let how = match &view.end {
+        RunEnd::Running => format!("detached from {}; the run goes on", view.run.scenario),
+        RunEnd::Completed => format!("{}: the run completed", view.run.scenario),
+        RunEnd::Stopped => format!(
+            "{}: the run stopped early (see its summary.json)",
+            view.run.scenario
+        ),
+        RunEnd::Gone(why) => return Err(CliError::RunGone(why.clone())),
+    };
+    writeln!(stdout, "{how}").map_err(CliError::Stdout)
 }
 
 /// One line of what a vehicle engineer watches: time, speed, yaw rate against its reference,

@@ -33,7 +33,9 @@
 //!    their recording runs beside the stepping); through [`run_multi`] for each layout and wait strategy of [`lockstep_runs`],
 //!    the default ([`Layout::default`] with [`DEFAULT_WAIT`]) first; all three processes pinned
 //!    to core 0 with `block` in the free layout (what `run --pin 0` does); and the default with
-//!    a CSV monitor process attached for the whole run (what a monitor costs the loop). Each row
+//!    a CSV monitor process attached for the whole run, then with the live terminal monitor
+//!    (`monitor --tui`, headless: every frame drawn at its 10 frames per second to a 120 × 40
+//!    terminal that is standard output, /dev/null here) (what a monitor costs the loop). Each row
 //!    has the steps per second and the run's own `timing.json` step latency (`step_latency`;
 //!    across processes the supervisor's wait for the plant's record of the step, near zero while
 //!    the plant runs ahead of the recording), and, across processes, the controller hand-off as
@@ -359,8 +361,10 @@ pub struct Entry {
     pub layout: String,
     /// The wait strategy (`blocking read` for the socket, `none` in-process).
     pub wait: String,
-    /// A CSV monitor process was attached for the whole run.
+    /// A monitor process was attached for the whole run.
     pub monitored: bool,
+    /// Which monitor: `csv` (`monitor --csv`) or `tui` (`monitor --tui`); `None` without one.
+    pub monitor: Option<String>,
     /// What one sample of `latency` is: `round trip` or `step`.
     pub unit: String,
     /// Processes taking part.
@@ -552,7 +556,7 @@ pub fn run(o: &BenchOptions, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
             )
         };
         progress(&what("in-process"));
-        entries.push(lockstep(o, scenario, None, false)?);
+        entries.push(lockstep(o, scenario, None, None)?);
         for (layout, wait) in lockstep_runs(o.with_spin) {
             let row = format!("{}, {}", layout.name(), wait.name());
             if layout == Layout::Pair && pair.is_none() {
@@ -562,18 +566,13 @@ pub fn run(o: &BenchOptions, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
                 continue;
             }
             progress(&what(&row));
-            entries.push(lockstep(o, scenario, Some((layout, wait)), false)?);
+            entries.push(lockstep(o, scenario, Some((layout, wait)), None)?);
         }
         // All three processes on one core, blocking: every hand-off stays on the core.
         progress(&what("block, all three pinned to core 0"));
         match affinity::pin_to(0) {
             Ok(pin) => {
-                let entry = lockstep(
-                    o,
-                    scenario,
-                    Some((Layout::Free, WaitStrategy::Block)),
-                    false,
-                );
+                let entry = lockstep(o, scenario, Some((Layout::Free, WaitStrategy::Block)), None);
                 drop(pin);
                 let mut entry = entry?;
                 entry.layout = "pinned".into();
@@ -587,12 +586,20 @@ pub fn run(o: &BenchOptions, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
             Layout::Pair if pair.is_none() => Layout::Free,
             l => l,
         };
-        progress(&what(&format!(
-            "{}, {}, with a CSV monitor attached",
-            layout.name(),
-            DEFAULT_WAIT.name()
-        )));
-        entries.push(lockstep(o, scenario, Some((layout, DEFAULT_WAIT)), true)?);
+        for kind in [MonitorKind::Csv, MonitorKind::Tui] {
+            progress(&what(&format!(
+                "{}, {}, with a {} monitor attached",
+                layout.name(),
+                DEFAULT_WAIT.name(),
+                kind.name()
+            )));
+            entries.push(lockstep(
+                o,
+                scenario,
+                Some((layout, DEFAULT_WAIT)),
+                Some(kind),
+            )?);
+        }
     }
     let mut report = BenchReport {
         cores: cores(),
@@ -685,6 +692,7 @@ fn transport_entry(
         layout: layout.into(),
         wait,
         monitored: false,
+        monitor: None,
         unit: "round trip".into(),
         processes: 2,
         cores,
@@ -908,26 +916,57 @@ fn socket_round_trips(o: &BenchOptions) -> Result<Entry, BenchError> {
     ))
 }
 
+/// A monitor process a lock-step row attaches.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum MonitorKind {
+    /// `monitor --csv`: every row printed.
+    Csv,
+    /// `monitor --tui`, headless: the live plots drawn every frame period.
+    Tui,
+}
+
+impl MonitorKind {
+    fn name(self) -> &'static str {
+        match self {
+            MonitorKind::Csv => "csv",
+            MonitorKind::Tui => "tui",
+        }
+    }
+
+    /// The monitor's arguments after `--out <dir>`.
+    fn args(self) -> &'static [&'static str] {
+        match self {
+            MonitorKind::Csv => &["--csv"],
+            MonitorKind::Tui => &["--tui", "--headless", "120x40"],
+        }
+    }
+}
+
 /// One lock-step run: three processes in `multi`'s layout with its wait strategy, or in-process
 /// with `None`; with its monitor service published as every `supervisor run` does, and with
-/// `monitored` a CSV monitor process attached to it for the whole run.
+/// `monitor` that monitor process attached to it for the whole run.
 fn lockstep(
     o: &BenchOptions,
     scenario: &Scenario,
     multi: Option<(Layout, WaitStrategy)>,
-    monitored: bool,
+    monitor: Option<MonitorKind>,
 ) -> Result<Entry, BenchError> {
+    let monitored = monitor.is_some();
     let dir = TempDir::new()?;
     let mut publisher = runtime::monitor::MonitorPublisher::open(scenario, &dir.0).ok();
     let observer: &mut dyn run::Observer = match &mut publisher {
         Some(p) => p,
         None => &mut (),
     };
-    let monitor = if monitored {
-        let args = ["monitor", "--out", &dir.0.display().to_string(), "--csv"].map(String::from);
-        Some(ChildProcess::spawn_quiet("monitor", &o.program, &args)?)
-    } else {
-        None
+    let kind = monitor;
+    let monitor = match kind {
+        Some(kind) => {
+            let mut args = vec!["monitor".to_string(), "--out".into()];
+            args.push(dir.0.display().to_string());
+            args.extend(kind.args().iter().map(|a| a.to_string()));
+            Some(ChildProcess::spawn_quiet("monitor", &o.program, &args)?)
+        }
+        None => None,
     };
     let controls = Controls {
         stop: o.stop.clone(),
@@ -984,6 +1023,7 @@ fn lockstep(
         layout: multi.map_or(Layout::Free, |(l, _)| l).name().into(),
         wait: multi.map_or_else(|| "none".to_string(), |(_, w)| w.name()),
         monitored,
+        monitor: kind.map(|k| k.name().to_string()),
         unit: "step".into(),
         processes: if multi.is_some() { 3 } else { 1 } + u32::from(monitored),
         cores: cores(),
@@ -1016,10 +1056,10 @@ fn percentiles(l: &Latency) -> String {
 
 /// A row's wait strategy, with the monitor if one was attached.
 fn wait_label(e: &Entry) -> String {
-    if e.monitored {
-        format!("{}, monitored", e.wait)
-    } else {
-        e.wait.clone()
+    match &e.monitor {
+        Some(kind) => format!("{}, {kind} monitor", e.wait),
+        None if e.monitored => format!("{}, monitored", e.wait),
+        None => e.wait.clone(),
     }
 }
 
@@ -1245,6 +1285,7 @@ mod tests {
             layout: layout.into(),
             wait: wait.into(),
             monitored: false,
+            monitor: None,
             unit: "step".into(),
             processes: 3,
             cores: 2,

@@ -7,11 +7,15 @@
 //! - [`plot`]: the thesis' figures as SVG.
 //! - [`tire_curve`]: pure-slip magic-formula curves, as CSV.
 //! - [`mod@bench`]: round-trip latencies of the transports and the lock-step.
+//! - [`tui`]: the live terminal monitor (`supervisor monitor --tui`).
+//! - [`export`]: a run's recording as MCAP (`supervisor export --mcap`).
 
 pub mod bench;
 pub mod compare;
+pub mod export;
 pub mod plot;
 pub mod results;
 pub mod runner;
 pub mod sensitivity;
 pub mod tire_curve;
+pub mod tui;
