@@ -9,6 +9,10 @@
 //! what the run computes or writes. A run goes on without a monitor service if iceoryx2 cannot
 //! create one (the run prints a warning).
 //!
+//! Every sample also carries the scenario's obstacle (for a monitor's path plot) and the run's
+//! wall-clock pace (seconds per step between two rows: one clock read a recorded row, never in
+//! the outputs).
+//!
 //! Discovery lists the services under [`MONITOR_PREFIX`]; each carries the scenario, the
 //! controller and the output directory in every sample (and the last one in its history), so
 //! `supervisor monitor --out <dir>` attaches to the run that writes there, and plain
