@@ -403,3 +403,93 @@ fn the_headless_monitor_draws_frames_until_the_run_ends() {
         "{text}"
     );
 }
+
+/// Whether thread `tid` of process `pid` is in `write` (syscall 1 on x86-64, 64 on aarch64,
+/// as /proc shows it): on a full pipe that nobody reads, blocked there for good.
+fn in_write(pid: &str, tid: &str) -> bool {
+    let write = if cfg!(target_arch = "aarch64") {
+        "64"
+    } else {
+        "1"
+    };
+    std::fs::read_to_string(format!("/proc/{pid}/task/{tid}/syscall"))
+        .is_ok_and(|s| s.split(' ').next() == Some(write))
+}
+
+/// A terminal that takes no frame (a pipe that is full and never read: the monitor's first
+/// write blocks for good) holds nothing up: the run ends with the bytes of the in-process run.
+#[test]
+fn a_terminal_that_never_reads_never_holds_the_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = scenario(dir.path(), "14dof_20ms", 2.0);
+    let reference = dir.path().join("in_process");
+    let o = run(&file, &reference, &["--in-process"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+
+    // Fill the pipe: a thread writes until the pipe is full and its write blocks.
+    let (reader, writer) = std::io::pipe().unwrap();
+    let mut filler = writer.try_clone().unwrap();
+    let (tid_tx, tid_rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        use std::io::Write;
+        // "<pid>/task/<tid>": this thread's id.
+        let me = std::fs::read_link("/proc/thread-self").unwrap();
+        let _ = tid_tx.send(me.file_name().unwrap().to_string_lossy().into_owned());
+        let chunk = [b'x'; 4096];
+        // Ends when the reader is dropped (EPIPE).
+        while filler.write_all(&chunk).is_ok() {}
+    });
+    let filler_tid = tid_rx.recv().unwrap();
+    let start = std::time::Instant::now();
+    while !in_write("self", &filler_tid) {
+        assert!(
+            start.elapsed() < Duration::from_secs(30),
+            "the pipe never filled"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+
+    let out = dir.path().join("multi");
+    let sim = command(&file, &out, &["--pace", "1"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut tui = std::process::Command::new(env!("CARGO_BIN_EXE_supervisor"))
+        .args([
+            "monitor",
+            "--tui",
+            "--headless",
+            "140x40",
+            "--wait-for",
+            "30",
+            "--out",
+        ])
+        .arg(&out)
+        .stdout(writer)
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let (o, _) = wait_exit(sim, Duration::from_secs(60));
+    assert!(o.status.success(), "{}", stderr(&o));
+    same_files(&reference, &out);
+    // The monitor attached (or it would have left with an error within its 30 s) and is stuck
+    // in its first frame's write: it can neither draw the end nor leave while the pipe is full.
+    let pid = tui.id().to_string();
+    let start = std::time::Instant::now();
+    while !in_write(&pid, &pid) {
+        assert!(
+            tui.try_wait().unwrap().is_none(),
+            "the monitor left though its terminal took nothing"
+        );
+        assert!(
+            start.elapsed() < Duration::from_secs(30),
+            "the monitor never wrote"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    assert!(tui.try_wait().unwrap().is_none());
+    let _ = tui.kill();
+    let _ = tui.wait();
+    drop(reader);
+}
