@@ -35,7 +35,8 @@ pub struct MonitorArgs {
     /// terminal or keys, and leave when the run ends (what `supervisor bench` measures).
     #[arg(long, requires = "tui", hide = true)]
     pub headless: Option<String>,
-    /// Seconds between status lines (without --csv), or between frames (--tui).
+    /// Seconds between status lines (without --csv), or least time between frames (--tui)
+    /// [default: 0.5; 0.1 with --tui].
     #[arg(long)]
     pub period: Option<f64>,
     /// Seconds to wait for the run to appear.
