@@ -10,9 +10,12 @@
 //! - [`plot`]: the thesis' figures as SVG.
 //! - [`tire_curve`]: pure-slip magic-formula curves, as CSV.
 //! - [`mod@bench`]: round-trip latencies of the transports and the lock-step.
+//! - [`tui`]: the live terminal monitor (`supervisor monitor --tui`).
+//! - [`export`]: a run's recording as MCAP (`supervisor export --mcap`).
 
 pub mod bench;
 pub mod compare;
+pub mod export;
 pub mod plot;
 pub mod realtime_study;
 pub mod results;
@@ -21,3 +24,4 @@ pub mod sensitivity;
 pub mod study;
 pub mod sweep;
 pub mod tire_curve;
+pub mod tui;
