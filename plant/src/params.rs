@@ -59,6 +59,8 @@ pub struct VehicleParams {
     pub inertia: Inertia,
     /// a, L, w, h and R \[m\].
     pub geometry: Geometry,
+    /// The steering gear between the steering wheel and the front road wheels.
+    pub steering: SteeringGear,
     /// Gravity, air and road.
     pub environment: Environment,
     /// C_d and A_f of the aerodynamic drag.
@@ -135,6 +137,33 @@ impl Geometry {
         } else {
             -0.5 * self.track
         }
+    }
+}
+
+/// The steering gear: how the driver's steering-wheel angle becomes the front road-wheel angle.
+///
+/// The thesis gives no steering ratio (its car is Amesim iCar's generic one, and its manoeuvres
+/// are written as road-wheel angles); the bundled files take 16, the middle of the 14-18:1 of
+/// passenger cars' rack-and-pinion gears (Gillespie, *Fundamentals of Vehicle Dynamics*, 1992,
+/// ch. 8: "typically 15-20:1" for cars; electric racks of mid-size cars 14-16:1). It matters only
+/// where a manoeuvre is given at the steering wheel (FMVSS 126's sine with dwell, `supervisor
+/// esc`): the models steer the road wheels.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SteeringGear {
+    /// i_s: steering-wheel angle over front road-wheel angle [-], constant (no speed-dependent
+    /// or variable-ratio rack, no compliance).
+    pub ratio: f64,
+}
+
+impl SteeringGear {
+    /// The front road-wheel angle δ of a steering-wheel angle δ_SW: δ_SW / i_s (any unit).
+    pub fn road_wheel(&self, steering_wheel: f64) -> f64 {
+        steering_wheel / self.ratio
+    }
+    /// The steering-wheel angle δ_SW of a front road-wheel angle δ: i_s δ (any unit).
+    pub fn steering_wheel(&self, road_wheel: f64) -> f64 {
+        road_wheel * self.ratio
     }
 }
 
@@ -480,6 +509,9 @@ const TRACK: Range = (0.1, 10.0, "m");
 const CG_HEIGHT: Range = (1e-2, 5.0, "m");
 /// R: a scooter's 0.1 m to a mining truck's 2 m (a 4 m tire).
 const WHEEL_RADIUS: Range = (0.05, 2.0, "m");
+/// i_s: a go-kart's or a race car's direct 1-10:1, cars' 14-20:1, trucks' and buses' 20-30:1;
+/// 1 to 50.
+const STEERING_RATIO: Range = (1.0, 50.0, "");
 /// g: the Moon's 1.6, the Earth's 9.81, Jupiter's 24.8 m/s².
 const GRAVITY: Range = (0.1, 100.0, "m/s^2");
 /// ρ: vacuum (0), sea level 1.2, the surface of Venus 65 kg/m³.
@@ -584,6 +616,7 @@ impl VehicleParams {
                 self.geometry.wheel_radius,
                 WHEEL_RADIUS,
             ),
+            ("steering.ratio", self.steering.ratio, STEERING_RATIO),
             ("environment.gravity", self.environment.gravity, GRAVITY),
             (
                 "environment.air_density",

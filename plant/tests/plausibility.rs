@@ -90,7 +90,7 @@ fn the_bundled_vehicles_are_plausible() {
         VehicleParams::from_toml_str(text, name).unwrap();
     }
     // The thesis file has every numeric field there is (the other two change values only).
-    assert_eq!(numeric_fields(THESIS).len(), 56);
+    assert_eq!(numeric_fields(THESIS).len(), 57);
 }
 
 #[test]

@@ -238,8 +238,10 @@ pub fn run_stepper(
     let mut schedule = Schedule::new(scenario);
     let mut next_event = 0;
     let mut controller_steps = 0u64;
+    let steering_ratio = scenario.vehicle.steering.ratio;
     let mut row = LoopRow::new(
         &driver,
+        steering_ratio,
         &tracker,
         &Telemetry::default(),
         next_event,
@@ -323,7 +325,14 @@ pub fn run_stepper(
             // every row before it kept and this one not written.
             let mut next = tracker.clone();
             next.step(&after, driver.front_steer, scenario.step);
-            let next_row = LoopRow::new(&driver, &next, &telemetry, next_event, controller_steps);
+            let next_row = LoopRow::new(
+                &driver,
+                steering_ratio,
+                &next,
+                &telemetry,
+                next_event,
+                controller_steps,
+            );
             let bad = first_non_finite_truth(&after)
                 .or_else(|| next_row.first_non_finite().map(|(c, v)| (c.to_string(), v)));
             if let Some((column, value)) = bad {

@@ -453,6 +453,17 @@ fn shorten(s: &mut Scenario, compress: bool) {
                 start: start * f,
                 ramp: ramp * f,
             },
+            Steering::SineWithDwell {
+                amplitude,
+                start,
+                frequency,
+                dwell,
+            } => Steering::SineWithDwell {
+                amplitude,
+                start: start * f,
+                frequency: frequency / f,
+                dwell: dwell * f,
+            },
         };
         let segments: Vec<PedalSegment> = s
             .profiles

@@ -53,8 +53,9 @@ pub const DERIVED_COLUMNS: [&str; 6] = [
 
 /// The closed-loop columns that end every row: the driver's request and reference, the
 /// virtual control demanded and estimated as produced ([F_c, M_z, F_yc, M_y, M_x]), the
-/// allocated actuators and ‖θ‖.
-pub const LOOP_COLUMNS: [&str; 33] = [
+/// allocated actuators and ‖θ‖, the counts, and the driver's steering-wheel angle
+/// (`driver_steering_wheel` = i_s δ_in: `driver_steer` is the road-wheel angle).
+pub const LOOP_COLUMNS: [&str; 34] = [
     "driver_steer",
     "driver_drive_torque",
     "driver_brake_torque",
@@ -88,6 +89,7 @@ pub const LOOP_COLUMNS: [&str; 33] = [
     "theta_norm",
     "event_index",
     "controller_step",
+    "driver_steering_wheel",
 ];
 
 /// The closed-loop values of one trace row ([`LOOP_COLUMNS`]): what the driver asked, the
@@ -118,13 +120,18 @@ pub struct LoopRow {
     pub events_applied: u64,
     /// Control periods so far.
     pub controller_steps: u64,
+    /// The driver's steering-wheel angle δ_SW = i_s δ_in \[rad\] (the vehicle's
+    /// `steering.ratio` times the road-wheel request).
+    pub steering_wheel: f64,
 }
 
 impl LoopRow {
-    /// The row of a step: the driver's request, the tracker's reference, the telemetry of the
-    /// command that acted, and the counts so far.
+    /// The row of a step: the driver's request (and its steering-wheel angle through
+    /// `steering_ratio`, i_s), the tracker's reference, the telemetry of the command that acted,
+    /// and the counts so far.
     pub fn new(
         driver: &DriverRequest,
+        steering_ratio: f64,
         tracker: &crate::tracker::Tracker,
         telemetry: &Telemetry,
         events_applied: usize,
@@ -143,6 +150,7 @@ impl LoopRow {
             theta_norm: telemetry.theta_norm,
             events_applied: events_applied as u64,
             controller_steps,
+            steering_wheel: steering_ratio * driver.front_steer,
         }
     }
 
@@ -163,6 +171,7 @@ impl LoopRow {
         v[30] = self.theta_norm;
         v[31] = self.events_applied as f64;
         v[32] = self.controller_steps as f64;
+        v[33] = self.steering_wheel;
         v
     }
 
@@ -194,6 +203,7 @@ impl LoopRow {
             theta_norm: v[30],
             events_applied: v[31] as u64,
             controller_steps: v[32] as u64,
+            steering_wheel: v[33],
         }
     }
 }

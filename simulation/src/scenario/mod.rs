@@ -69,6 +69,11 @@ pub const MAX_STEPS: u64 = 100_000_000;
 /// The largest road-wheel steering amplitude a profile may have \[deg\].
 pub const MAX_STEER_DEG: f64 = 45.0;
 
+/// The largest steering-wheel amplitude a profile given at the steering wheel may have \[deg\]:
+/// ten turns; the road-wheel angle it gives through the vehicle's ratio must also be at most
+/// [`MAX_STEER_DEG`].
+pub const MAX_STEERING_WHEEL_DEG: f64 = 3600.0;
+
 /// Why a scenario file could not be used.
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
@@ -156,14 +161,18 @@ struct SteeringTable {
     start: Option<f64>,
     period: Option<f64>,
     ramp: Option<f64>,
+    frequency: Option<f64>,
+    dwell: Option<f64>,
+    at: Option<SteeringAt>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[serde(rename_all = "snake_case")]
 enum SteeringKind {
     None,
     Sine,
     Step,
+    SineWithDwell,
 }
 
 impl SteeringKind {
@@ -172,8 +181,21 @@ impl SteeringKind {
             SteeringKind::None => "none",
             SteeringKind::Sine => "sine",
             SteeringKind::Step => "step",
+            SteeringKind::SineWithDwell => "sine_with_dwell",
         }
     }
+}
+
+/// Where a scenario's steering amplitude is given (`steering.at`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SteeringAt {
+    /// The front road-wheel angle δ (the default; the thesis' manoeuvres).
+    #[default]
+    RoadWheels,
+    /// The steering-wheel angle δ_SW, turned into δ = δ_SW / i_s by the vehicle's
+    /// `steering.ratio` (FMVSS 126's manoeuvres are given at the steering wheel).
+    SteeringWheel,
 }
 
 #[derive(Debug, Deserialize)]
@@ -240,6 +262,7 @@ struct Checked {
     linearization_speed: Option<f64>,
     steps: u64,
     profiles: Profiles,
+    steering_at: SteeringAt,
 }
 
 /// The plausible range of a scenario's number: inclusive bounds and the unit, for messages.
@@ -354,6 +377,12 @@ impl Scenario {
             }
             Err(source) => return Err(ScenarioError::Vehicle { file: name, source }),
         };
+        let mut profiles = checked.profiles;
+        if checked.steering_at == SteeringAt::SteeringWheel {
+            profiles.steering =
+                road_wheel_steering(profiles.steering, &vehicle, raw.steering.as_ref())
+                    .map_err(invalid)?;
+        }
         let scenario = Self {
             file: file.to_path_buf(),
             name: checked.name,
@@ -368,7 +397,7 @@ impl Scenario {
             record_every: checked.record_every,
             linearization_speed: checked.linearization_speed,
             steps: checked.steps,
-            profiles: checked.profiles,
+            profiles,
             closed_loop: LoopSpec {
                 controller,
                 controller_file,
@@ -545,8 +574,8 @@ impl Scenario {
             }
         };
 
-        let steering = match &raw.steering {
-            None => Steering::None,
+        let (steering, steering_at) = match &raw.steering {
+            None => (Steering::None, SteeringAt::RoadWheels),
             Some(t) => steering(t)?,
         };
         let mut segments = Vec::with_capacity(raw.pedal.len());
@@ -569,6 +598,7 @@ impl Scenario {
                 steering,
                 pedal: Pedal::new(segments),
             },
+            steering_at,
         })
     }
 
@@ -624,7 +654,39 @@ impl Scenario {
     }
 }
 
-fn steering(t: &SteeringTable) -> Result<Steering, FieldError> {
+/// A profile given at the steering wheel turned into road-wheel angles by the vehicle's ratio;
+/// the road-wheel angle must stay within [`MAX_STEER_DEG`].
+fn road_wheel_steering(
+    at_wheel: Steering,
+    vehicle: &VehicleParams,
+    table: Option<&SteeringTable>,
+) -> Result<Steering, FieldError> {
+    let ratio = vehicle.steering.ratio;
+    let road = at_wheel.scaled(1.0 / ratio);
+    if road.max_abs_angle() > MAX_STEER_DEG.to_radians() {
+        let field = match table.and_then(|t| t.amplitude_deg) {
+            Some(_) => "steering.amplitude_deg",
+            None => "steering.amplitude",
+        };
+        return Err(invalid(
+            field,
+            format!(
+                "{}° at the steering wheel is {}° of road-wheel angle with the vehicle's \
+                 steering.ratio of {ratio}, more than {MAX_STEER_DEG}°",
+                tidy(at_wheel.max_abs_angle().to_degrees()),
+                tidy(road.max_abs_angle().to_degrees()),
+            ),
+        ));
+    }
+    Ok(road)
+}
+
+fn steering(t: &SteeringTable) -> Result<(Steering, SteeringAt), FieldError> {
+    let at = t.at.unwrap_or_default();
+    let (max_deg, where_) = match at {
+        SteeringAt::RoadWheels => (MAX_STEER_DEG, "road-wheel angle"),
+        SteeringAt::SteeringWheel => (MAX_STEERING_WHEEL_DEG, "steering-wheel angle"),
+    };
     let unused = |field: &str| {
         invalid(
             format!("steering.{field}"),
@@ -635,12 +697,12 @@ fn steering(t: &SteeringTable) -> Result<Steering, FieldError> {
         let a = match (t.amplitude, t.amplitude_deg) {
             (Some(rad), None) => {
                 finite("steering.amplitude", rad)?;
-                if rad.abs() > MAX_STEER_DEG.to_radians() {
+                if rad.abs() > max_deg.to_radians() {
                     return Err(invalid(
                         "steering.amplitude",
                         format!(
-                            "{rad} rad is more than {MAX_STEER_DEG}° of road-wheel angle (note: \
-                             `amplitude` is in radians, `amplitude_deg` in degrees)"
+                            "{rad} rad is more than {max_deg}° of {where_} (note: `amplitude` is \
+                             in radians, `amplitude_deg` in degrees)"
                         ),
                     ));
                 }
@@ -648,10 +710,10 @@ fn steering(t: &SteeringTable) -> Result<Steering, FieldError> {
             }
             (None, Some(deg)) => {
                 finite("steering.amplitude_deg", deg)?;
-                if deg.abs() > MAX_STEER_DEG {
+                if deg.abs() > max_deg {
                     return Err(invalid(
                         "steering.amplitude_deg",
-                        format!("{deg}° is more than {MAX_STEER_DEG}° of road-wheel angle"),
+                        format!("{deg}° is more than {max_deg}° of {where_}"),
                     ));
                 }
                 deg.to_radians()
@@ -682,49 +744,92 @@ fn steering(t: &SteeringTable) -> Result<Steering, FieldError> {
             )
         })
     };
-    match t.kind {
+    let unused_of = |fields: &[(&str, bool)]| -> Result<(), FieldError> {
+        match fields.iter().find(|(_, given)| *given) {
+            Some((field, _)) => Err(unused(field)),
+            None => Ok(()),
+        }
+    };
+    let steering = match t.kind {
         SteeringKind::None => {
-            for (field, given) in [
+            unused_of(&[
                 ("amplitude", t.amplitude.is_some()),
                 ("amplitude_deg", t.amplitude_deg.is_some()),
                 ("start", t.start.is_some()),
                 ("period", t.period.is_some()),
                 ("ramp", t.ramp.is_some()),
-            ] {
-                if given {
-                    return Err(unused(field));
-                }
-            }
-            Ok(Steering::None)
+                ("frequency", t.frequency.is_some()),
+                ("dwell", t.dwell.is_some()),
+                ("at", t.at.is_some()),
+            ])?;
+            Steering::None
         }
         SteeringKind::Sine => {
-            if t.ramp.is_some() {
-                return Err(unused("ramp"));
-            }
+            unused_of(&[
+                ("ramp", t.ramp.is_some()),
+                ("frequency", t.frequency.is_some()),
+                ("dwell", t.dwell.is_some()),
+            ])?;
             let amplitude = amplitude()?;
             let start = non_negative("steering.start", required("start", t.start)?)?;
             let period = positive("steering.period", required("period", t.period)?)?;
-            Ok(Steering::Sine {
+            Steering::Sine {
                 amplitude,
                 start,
                 period,
-            })
+            }
         }
         SteeringKind::Step => {
-            if t.period.is_some() {
-                return Err(unused("period"));
-            }
+            unused_of(&[
+                ("period", t.period.is_some()),
+                ("frequency", t.frequency.is_some()),
+                ("dwell", t.dwell.is_some()),
+            ])?;
             let amplitude = amplitude()?;
             let start = non_negative("steering.start", required("start", t.start)?)?;
             let ramp = non_negative("steering.ramp", t.ramp.unwrap_or(0.0))?;
-            Ok(Steering::Step {
+            Steering::Step {
                 amplitude,
                 start,
                 ramp,
-            })
+            }
         }
-    }
+        SteeringKind::SineWithDwell => {
+            unused_of(&[("period", t.period.is_some()), ("ramp", t.ramp.is_some())])?;
+            let amplitude = amplitude()?;
+            let start = non_negative("steering.start", required("start", t.start)?)?;
+            let frequency = positive("steering.frequency", required("frequency", t.frequency)?)?;
+            if frequency > MAX_STEERING_FREQUENCY {
+                return Err(invalid(
+                    "steering.frequency",
+                    format!(
+                        "must be at most {MAX_STEERING_FREQUENCY} Hz (a driver or a steering \
+                         robot reaches some 2-5 Hz; FMVSS 126 uses 0.7), got {frequency}"
+                    ),
+                ));
+            }
+            let dwell = non_negative("steering.dwell", required("dwell", t.dwell)?)?;
+            if dwell > MAX_DWELL {
+                return Err(invalid(
+                    "steering.dwell",
+                    format!("must be at most {MAX_DWELL} s (FMVSS 126 uses 0.5), got {dwell}"),
+                ));
+            }
+            Steering::SineWithDwell {
+                amplitude,
+                start,
+                frequency,
+                dwell,
+            }
+        }
+    };
+    Ok((steering, at))
 }
+
+/// The highest frequency of a sine with dwell \[Hz\]: a steering robot's some 5 Hz, doubled.
+const MAX_STEERING_FREQUENCY: f64 = 10.0;
+/// The longest dwell of a sine with dwell \[s\]: FMVSS 126 holds for 0.5 s.
+const MAX_DWELL: f64 = 100.0;
 
 fn pedal_segment(i: usize, p: &PedalTable) -> Result<PedalSegment, FieldError> {
     let field = |name: &str| format!("pedal[{i}].{name}");
@@ -834,6 +939,57 @@ step = 0.0005
                 "[steering]\nkind = \"step\"\namplitude = 0.1\nstart = 1.0\nperiod = 1.0\n"
             ),
             "steering.period"
+        );
+    }
+
+    #[test]
+    fn steering_given_at_the_steering_wheel_goes_through_the_ratio() {
+        // thesis.toml's steering.ratio is 16: 160° at the wheel is 10° at the road wheels.
+        let s = load(
+            "[steering]\nkind = \"sine_with_dwell\"\namplitude_deg = 160.0\nstart = 1.0\n\
+             frequency = 0.7\ndwell = 0.5\nat = \"steering_wheel\"\n",
+        )
+        .unwrap();
+        match s.profiles.steering {
+            Steering::SineWithDwell {
+                amplitude,
+                frequency,
+                dwell,
+                ..
+            } => {
+                assert!((amplitude - 10f64.to_radians()).abs() < 1e-15);
+                assert_eq!((frequency, dwell), (0.7, 0.5));
+            }
+            other => panic!("expected a sine with dwell, got {other:?}"),
+        }
+        let s = load("[steering]\nkind = \"step\"\namplitude_deg = 8.0\nstart = 1.0\n").unwrap();
+        assert_eq!(s.profiles.steering.max_abs_angle(), 8f64.to_radians());
+        // 800° at the wheel is 50° at the road wheels: refused, naming both.
+        let err = load(
+            "[steering]\nkind = \"step\"\namplitude_deg = 800.0\nstart = 1.0\n\
+             at = \"steering_wheel\"\n",
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(err.contains("field `steering.amplitude_deg`"), "{err}");
+        assert!(err.contains("50° of road-wheel angle"), "{err}");
+        assert_eq!(
+            invalid_field(
+                "[steering]\nkind = \"sine_with_dwell\"\namplitude_deg = 3.0\nstart = 1.0\n\
+                 frequency = 0.7\n"
+            ),
+            "steering.dwell"
+        );
+        assert_eq!(
+            invalid_field(
+                "[steering]\nkind = \"sine\"\namplitude_deg = 3.0\nstart = 1.0\nperiod = 1.0\n\
+                 dwell = 0.5\n"
+            ),
+            "steering.dwell"
+        );
+        assert_eq!(
+            invalid_field("[steering]\nkind = \"none\"\nat = \"steering_wheel\"\n"),
+            "steering.at"
         );
     }
 

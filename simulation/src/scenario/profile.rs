@@ -1,4 +1,6 @@
-//! The driver's inputs as functions of time: a steering profile (the front road-wheel angle) and
+//! The driver's inputs as functions of time: a steering profile (the front road-wheel angle; a
+//! scenario may give it at the steering wheel, turned into road-wheel angles by the vehicle's
+//! steering ratio when the scenario is read) and
 //! pedal segments (brake and drive torque), turned into a [`PlantInput`] at each step.
 //!
 //! They are pure functions of the time t = k·step that the run loop passes in, so a run is the
@@ -49,6 +51,20 @@ pub enum Steering {
         /// How long the ramp lasts \[s\], ≥ 0.
         ramp: f64,
     },
+    /// FMVSS 126's sine with dwell (49 CFR 571.126 S7.9.1, its Figure 1): A·sin(2πf(t − start))
+    /// until its second peak (three quarters of a period, δ = −A), held there for `dwell`
+    /// seconds, then the last quarter of the sine back to 0, and 0 after: the steer is complete
+    /// at start + 1/f + dwell.
+    SineWithDwell {
+        /// A \[rad\], positive steers left first.
+        amplitude: f64,
+        /// When the sine begins \[s\].
+        start: f64,
+        /// f: the sine's frequency \[Hz\], > 0 (0.7 in the regulation).
+        frequency: f64,
+        /// How long the second peak is held \[s\], ≥ 0 (0.5 in the regulation).
+        dwell: f64,
+    },
 }
 
 impl Steering {
@@ -80,6 +96,26 @@ impl Steering {
                     amplitude
                 }
             }
+            Steering::SineWithDwell {
+                amplitude,
+                start,
+                frequency,
+                dwell,
+            } => {
+                let tau = t - start;
+                let second_peak = 0.75 / frequency;
+                if tau < 0.0 {
+                    0.0
+                } else if tau < second_peak {
+                    amplitude * (TAU * frequency * tau).sin()
+                } else if tau < second_peak + dwell {
+                    -amplitude
+                } else if tau < 1.0 / frequency + dwell {
+                    amplitude * (TAU * frequency * (tau - dwell)).sin()
+                } else {
+                    0.0
+                }
+            }
         }
     }
 
@@ -87,7 +123,46 @@ impl Steering {
     pub fn max_abs_angle(&self) -> f64 {
         match *self {
             Steering::None => 0.0,
-            Steering::Sine { amplitude, .. } | Steering::Step { amplitude, .. } => amplitude.abs(),
+            Steering::Sine { amplitude, .. }
+            | Steering::Step { amplitude, .. }
+            | Steering::SineWithDwell { amplitude, .. } => amplitude.abs(),
+        }
+    }
+
+    /// The same profile with its angle multiplied by `factor` (a steering-wheel profile turned
+    /// into road-wheel angles: `factor` = 1/i_s).
+    pub fn scaled(self, factor: f64) -> Self {
+        match self {
+            Steering::None => Steering::None,
+            Steering::Sine {
+                amplitude,
+                start,
+                period,
+            } => Steering::Sine {
+                amplitude: amplitude * factor,
+                start,
+                period,
+            },
+            Steering::Step {
+                amplitude,
+                start,
+                ramp,
+            } => Steering::Step {
+                amplitude: amplitude * factor,
+                start,
+                ramp,
+            },
+            Steering::SineWithDwell {
+                amplitude,
+                start,
+                frequency,
+                dwell,
+            } => Steering::SineWithDwell {
+                amplitude: amplitude * factor,
+                start,
+                frequency,
+                dwell,
+            },
         }
     }
 }
@@ -201,6 +276,33 @@ mod tests {
         };
         assert_eq!(jump.angle(0.999), 0.0);
         assert_eq!(jump.angle(1.0), -0.2);
+    }
+
+    #[test]
+    fn sine_with_dwell_holds_its_second_peak_then_completes() {
+        // 0.7 Hz, 0.5 s dwell (S7.9.1): peaks at 1/(4f) = 0.357 s and 3/(4f) = 1.071 s, the
+        // dwell to 1.571 s, complete at 1/f + 0.5 = 1.929 s.
+        let s = Steering::SineWithDwell {
+            amplitude: 0.1,
+            start: 1.0,
+            frequency: 0.7,
+            dwell: 0.5,
+        };
+        assert_eq!(s.angle(0.999), 0.0);
+        assert!((s.angle(1.0 + 0.25 / 0.7) - 0.1).abs() < 1e-15);
+        assert!((s.angle(1.0 + 0.75 / 0.7) + 0.1).abs() < 1e-15);
+        assert_eq!(s.angle(1.0 + 0.75 / 0.7 + 0.25), -0.1);
+        assert_eq!(s.angle(1.0 + 0.75 / 0.7 + 0.4999), -0.1);
+        // Half-way through the last quarter: sin(7π/4).
+        let t = 1.0 + 0.5 + 0.875 / 0.7;
+        assert!((s.angle(t) - 0.1 * (1.75 * std::f64::consts::PI).sin()).abs() < 1e-15);
+        assert_eq!(s.angle(1.0 + 1.0 / 0.7 + 0.5), 0.0);
+        assert_eq!(s.angle(10.0), 0.0);
+        assert_eq!(s.max_abs_angle(), 0.1);
+        assert_eq!(s.scaled(0.5).max_abs_angle(), 0.05);
+        // Continuous where the dwell ends (the sine resumes from its trough).
+        let end = 1.0 + 0.75 / 0.7 + 0.5;
+        assert!((s.angle(end + 1e-9) + 0.1).abs() < 1e-9);
     }
 
     #[test]

@@ -50,6 +50,9 @@ pub enum CliError {
     /// A child process could not run its role (its message is printed by the child).
     #[error("{0}")]
     Child(String),
+    /// The ESC test could not be carried out.
+    #[error("esc: {0}")]
+    Esc(#[from] Box<crate::tools::esc::EscError>),
     /// A benchmark failed.
     #[error("bench: {0}")]
     Bench(#[from] Box<crate::tools::bench::BenchError>),

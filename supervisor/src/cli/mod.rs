@@ -20,6 +20,7 @@ pub mod bench;
 pub mod child;
 pub mod controls;
 mod error;
+pub mod esc;
 pub mod monitor;
 mod options;
 pub mod plot;
@@ -56,6 +57,11 @@ pub enum Command {
     /// Every table and figure of the README's Results section, regenerated into one directory
     /// with a results.md.
     Results(studies::ResultsArgs),
+    /// FMVSS 126's sine-with-dwell ESC test of controllers: the slowly increasing steer's A,
+    /// the series at 80 km/h in both directions, the regulation's criteria per run (S5.2.1-3),
+    /// beyond-regulation cases (a fault, a low-grip road); a Markdown and CSV report and the
+    /// worst runs' figures.
+    Esc(esc::EscArgs),
     /// Sensitivity studies (Appendix B): plant mass off, noise on the controller's model, and
     /// sensor or actuator dead time; a Markdown table of the outcomes.
     Sensitivity(studies::SensitivityArgs),
@@ -94,6 +100,7 @@ pub fn execute(cli: Cli, stdout: &mut dyn Write) -> Result<(), CliError> {
         Command::Compare(args) => studies::compare(args, stdout),
         Command::Results(args) => studies::results(args, stdout),
         Command::Sensitivity(args) => studies::sensitivity(args, stdout),
+        Command::Esc(args) => esc::esc(args, stdout),
         Command::Bench(args) => bench::bench(args, stdout),
         Command::PlantProcess(args) => child::child(args, runtime::wire::Role::Plant),
         Command::ControllerProcess(args) => child::child(args, runtime::wire::Role::Controller),

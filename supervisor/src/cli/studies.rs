@@ -36,7 +36,7 @@ pub struct ProcessArgs {
 }
 
 /// The runner `--processes` asks for.
-fn runner(p: &ProcessArgs) -> Result<Runner, CliError> {
+pub(super) fn runner(p: &ProcessArgs) -> Result<Runner, CliError> {
     if !p.processes {
         return Ok(Runner::InProcess);
     }

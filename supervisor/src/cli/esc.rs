@@ -1,0 +1,162 @@
+//! `supervisor esc`: FMVSS 126's sine-with-dwell test of one or more controllers
+//! ([`crate::tools::esc`]).
+
+use super::error::CliError;
+use super::options::controller_kind;
+use super::studies::{ProcessArgs, runner};
+use crate::tools::esc::{self, Case, Direction, Setup, series};
+use clap::Args;
+use controller::ControllerKind;
+use plant::ModelKind;
+use std::io::Write;
+use std::path::PathBuf;
+
+/// Arguments of `supervisor esc`.
+// The docs below are also the --help text (clap), where [..] marks units and defaults, not
+// links: rustdoc must not resolve them, and escaping them would show in the help.
+#[allow(rustdoc::broken_intra_doc_links)]
+#[derive(Debug, Args)]
+pub struct EscArgs {
+    /// The plant's vehicle file.
+    #[arg(long)]
+    pub vehicle: PathBuf,
+    /// Controllers, comma-separated (adaptive, adaptive_frozen, wls, baseline, baseline_fixed,
+    /// none).
+    #[arg(long, value_delimiter = ',', required = true)]
+    pub controller: Vec<String>,
+    /// Output directory: esc.md, esc.csv, characterisation.csv, figures/, and every run under
+    /// runs/<controller>/.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// The plant model (fourteen_dof, three_dof, linear_three_dof, linear_fourteen_dof)
+    /// [default: fourteen_dof].
+    #[arg(long, default_value = "fourteen_dof")]
+    pub model: String,
+    /// The controller file [default: the bundled one of the model's chapter,
+    /// controllers/fourteen_dof.toml or controllers/three_dof.toml].
+    #[arg(long)]
+    pub controller_file: Option<PathBuf>,
+    /// Cases, comma-separated: regulation (the standard's), fault (rear-right traction and
+    /// steering at 10 %), low_grip (grip at 50 %).
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "regulation,fault,low_grip"
+    )]
+    pub cases: Vec<String>,
+    /// First-steer directions, comma-separated (left: counterclockwise, right: clockwise).
+    #[arg(long, value_delimiter = ',', default_value = "left,right")]
+    pub directions: Vec<String>,
+    /// Only these amplitudes, in A, comma-separated [default: the regulation's, 1.5A in steps
+    /// of 0.5A to the larger of 6.5A and 270°].
+    #[arg(long, value_delimiter = ',')]
+    pub k: Vec<f64>,
+    /// Also run each controller that tracks the yaw-rate reference (adaptive, adaptive_frozen,
+    /// wls) with it limited to 0.85 μ g/V (the controller file's reference.friction_limit set
+    /// to true), as "<name>+friction_limit".
+    #[arg(long)]
+    pub friction_limited_reference: bool,
+    /// Keep every run's trace.csv (by default only each series' worst run keeps it).
+    #[arg(long)]
+    pub keep_traces: bool,
+    /// In-process or three processes.
+    #[command(flatten)]
+    pub processes: ProcessArgs,
+}
+
+fn model(name: &str) -> Result<ModelKind, CliError> {
+    [
+        ModelKind::FourteenDof,
+        ModelKind::ThreeDof,
+        ModelKind::LinearThreeDof,
+        ModelKind::LinearFourteenDof,
+    ]
+    .into_iter()
+    .find(|m| m.name() == name)
+    .ok_or_else(|| {
+        CliError::Option(format!(
+            "--model: unknown model `{name}` (fourteen_dof, three_dof, linear_three_dof, \
+             linear_fourteen_dof)"
+        ))
+    })
+}
+
+/// `supervisor esc`.
+pub fn esc(args: EscArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
+    let model = model(&args.model)?;
+    let controller_file = args
+        .controller_file
+        .clone()
+        .unwrap_or_else(|| esc::bundled_controller_file(model));
+    let cases = args
+        .cases
+        .iter()
+        .map(|c| {
+            Case::from_name(c).ok_or_else(|| {
+                CliError::Option(format!(
+                    "--cases: unknown case `{c}` (regulation, fault, low_grip)"
+                ))
+            })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let directions = args
+        .directions
+        .iter()
+        .map(|d| {
+            Direction::from_name(d).ok_or_else(|| {
+                CliError::Option(format!(
+                    "--directions: unknown direction `{d}` (left, right)"
+                ))
+            })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    if let Some(k) = args.k.iter().find(|k| !(k.is_finite() && **k > 0.0)) {
+        return Err(CliError::Option(format!(
+            "--k: an amplitude in A must be a positive number, got {k}"
+        )));
+    }
+    let options = series::Options {
+        cases,
+        directions,
+        k: (!args.k.is_empty()).then(|| args.k.clone()),
+        keep_traces: args.keep_traces,
+    };
+    let mut setups = Vec::new();
+    for name in &args.controller {
+        let kind = controller_kind(name)?;
+        let setup = Setup::new(&args.vehicle, model, kind, &controller_file).map_err(Box::new)?;
+        if args.friction_limited_reference {
+            let mut limited = setup.clone();
+            limited.friction_limited_reference = true;
+            setups.push(setup);
+            // Only the controllers whose virtual control tracks r_ref use it: the baselines
+            // steer the rear wheels by a gain and the driver alone has no reference.
+            if matches!(
+                kind,
+                ControllerKind::Adaptive | ControllerKind::AdaptiveFrozen | ControllerKind::Wls
+            ) {
+                setups.push(limited);
+            }
+        } else {
+            setups.push(setup);
+        }
+    }
+    let runner = runner(&args.processes)?;
+    let runs = args.out.join("runs");
+    let mut all = Vec::new();
+    for setup in &setups {
+        let results = series::test(setup, &options, &runner, &runs, &mut |line| {
+            eprintln!("{line}")
+        })
+        .map_err(Box::new)?;
+        all.extend(results);
+    }
+    esc::report::write(&args.out, &setups, &all).map_err(Box::new)?;
+    let _ = write!(stdout, "{}", esc::report::verdicts(&all));
+    let _ = writeln!(
+        stdout,
+        "{}",
+        args.out.join(esc::report::MARKDOWN_FILE).display()
+    );
+    Ok(())
+}

@@ -1,0 +1,262 @@
+//! `supervisor esc`: the slowly increasing steer finds the A the linear bicycle model predicts,
+//! and the sine-with-dwell series gives the same bytes twice. (The criteria on synthetic traces
+//! with known answers are the unit tests of `supervisor::tools::esc::criteria`.)
+
+use clap::Parser;
+use controller::ControllerKind;
+use plant::{ModelKind, VehicleParams};
+use std::path::{Path, PathBuf};
+use supervisor::cli::{Cli, execute};
+use supervisor::tools::esc::characterisation::{STEER_RATE_DEG, characterise};
+use supervisor::tools::esc::{Setup, TEST_SPEED};
+use supervisor::tools::runner::Runner;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// The expected A of the linear 3-DOF model of `p` with steering ratio i_s, from the linear
+/// bicycle model (the linear two-track model with both front wheels at δ and linear tires is
+/// the bicycle model with axle stiffnesses C_f = 2 C_αf N_f, C_r = 2 C_αr N_r, N the 3-DOF
+/// model's loads at its operating point: N_f = m (g b − h a_x0)/(2L), N_r = m (g a + h a_x0)/(2L)
+/// with a_x0 = −drag/m, the coasting deceleration the linearization is taken at and keeps,
+/// although the pedal holds the speed; it moves 16 N a wheel to the front and A by 0.18°).
+///
+/// States (V_y, r): m(V̇_y + V r) = F_yf + F_yr, I_z ṙ = a F_yf − b F_yr, with
+/// F_yf = C_f (δ − (V_y + a r)/V), F_yr = −C_r (V_y − b r)/V, and a_y = V̇_y + V r. Its steady
+/// state is a_y/δ = G_0 = V²/(L + K_us V²), K_us = (m/L)(b/C_f − a/C_r); to a ramp δ = ρ t the
+/// output settles to G_0 ρ (t − τ) with τ = C A⁻² B / G_0 (ẋ = A x + B δ, a_y = C x + D δ), so
+/// the regression of a_y on δ_SW gives A = i_s 0.3 g/G_0 + (13.5°/s) τ. Returns (A, A_ss, τ).
+fn expected_a(p: &VehicleParams, v: f64) -> (f64, f64, f64) {
+    let (m, iz, g) = (p.mass.sprung, p.inertia.yaw, p.environment.gravity);
+    let (a, b, l) = (p.geometry.a(), p.b(), p.geometry.wheelbase);
+    let h = p.geometry.cg_height;
+    let drag =
+        0.5 * p.environment.air_density * p.aero.drag_coefficient * p.aero.frontal_area * v * v;
+    let ax0 = -drag / m;
+    let cf = 2.0 * p.tire.linear.front_cornering * m * (g * b - h * ax0) / (2.0 * l);
+    let cr = 2.0 * p.tire.linear.rear_cornering * m * (g * a + h * ax0) / (2.0 * l);
+    let am = [
+        [-(cf + cr) / (m * v), -(a * cf - b * cr) / (m * v) - v],
+        [
+            -(a * cf - b * cr) / (iz * v),
+            -(a * a * cf + b * b * cr) / (iz * v),
+        ],
+    ];
+    let bm = [cf / m, a * cf / iz];
+    let cm = [am[0][0], am[0][1] + v];
+    let dm = bm[0];
+    let solve = |y: [f64; 2]| {
+        let det = am[0][0] * am[1][1] - am[0][1] * am[1][0];
+        [
+            (am[1][1] * y[0] - am[0][1] * y[1]) / det,
+            (-am[1][0] * y[0] + am[0][0] * y[1]) / det,
+        ]
+    };
+    let x1 = solve(bm);
+    let x2 = solve(x1);
+    let g0 = -(cm[0] * x1[0] + cm[1] * x1[1]) + dm;
+    let k_us = (m / l) * (b / cf - a / cr);
+    // The closed form and the matrices agree (a check of the derivation itself).
+    assert!((g0 / (v * v / (l + k_us * v * v)) - 1.0).abs() < 1e-12);
+    let tau = (cm[0] * x2[0] + cm[1] * x2[1]) / g0;
+    let a_ss = p.steering.ratio * (0.3 * g / g0).to_degrees();
+    (a_ss + STEER_RATE_DEG * tau, a_ss, tau)
+}
+
+#[test]
+fn the_slowly_increasing_steer_finds_the_linear_bicycle_s_a() {
+    let vehicle = root().join("vehicles/thesis.toml");
+    let setup = Setup::new(
+        &vehicle,
+        ModelKind::LinearThreeDof,
+        ControllerKind::None,
+        &root().join("controllers/three_dof.toml"),
+    )
+    .unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let c = characterise(&setup, &Runner::InProcess, dir.path()).unwrap();
+    let (expect, a_ss, tau) = expected_a(&setup.vehicle, TEST_SPEED);
+    // The thesis' car: A_ss = 15.9°, τ = 0.205 s, A = 18.7°.
+    assert!(
+        (a_ss - 15.94).abs() < 0.01 && (tau - 0.205).abs() < 0.001,
+        "{a_ss} {tau}"
+    );
+    // Tolerance 0.02° on each direction's A (measured: 0.001°): the fit starts 0.6 s into the
+    // ramp, where the lateral modes' transient (slowest time constant about 0.1 s) is below
+    // e^-5 of its start, 0.7 % of the lag's 2.8°: 0.02°; the drag is balanced by the pedal, so
+    // V stays at V_0. The rounded mean within 0.05° (S7.6.1's rounding to 0.1°) + 0.02°. A wrong
+    // ratio, a wrong rate, a fit over the wrong signal or a lag left out would be off by 0.2° or
+    // more (the load transfer alone of the operating point is 0.18°).
+    for f in &c.fits {
+        assert!(
+            (f.a_deg - expect).abs() < 0.02,
+            "{:?}: A = {} against {expect}",
+            f.direction,
+            f.a_deg
+        );
+        assert!(f.samples > 100, "{f:?}");
+    }
+    assert!(
+        (c.a_deg - expect).abs() < 0.07,
+        "{} against {expect}",
+        c.a_deg
+    );
+    assert_eq!((c.a_deg * 10.0).round() / 10.0, c.a_deg);
+}
+
+fn esc(out: &Path, extra: &[&str]) -> String {
+    let vehicle = root().join("vehicles/c3_fourteen_dof.toml");
+    let mut args: Vec<String> = [
+        "supervisor",
+        "esc",
+        "--vehicle",
+        vehicle.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    args.extend(extra.iter().map(|s| s.to_string()));
+    let cli = Cli::try_parse_from(args).unwrap();
+    let mut stdout = Vec::new();
+    execute(cli, &mut stdout).unwrap();
+    String::from_utf8(stdout).unwrap()
+}
+
+#[test]
+fn the_series_is_deterministic_and_reports_every_criterion() {
+    // A reduced series (CI): the adaptive allocation and the driver alone, the regulation's case
+    // and the fault, both directions, 1.5A and 5A (where S5.2.3 applies). The full series is
+    // `supervisor esc` without --k (README).
+    let extra = [
+        "--controller",
+        "adaptive,none",
+        "--cases",
+        "regulation,fault",
+        "--k",
+        "1.5,5",
+    ];
+    let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let printed = esc(a.path(), &extra);
+    // The same verdicts printed, then the report's path (which differs).
+    let verdicts = |s: &str| {
+        s.lines()
+            .filter(|l| l.starts_with('|'))
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    let again = esc(b.path(), &extra);
+    assert_eq!(verdicts(&printed), verdicts(&again));
+    assert!(printed.ends_with(&format!("{}\n", a.path().join("esc.md").display())));
+    for file in ["esc.md", "esc.csv", "characterisation.csv"] {
+        let x = std::fs::read(a.path().join(file)).unwrap();
+        assert_eq!(x, std::fs::read(b.path().join(file)).unwrap(), "{file}");
+    }
+    for controller in ["adaptive", "none"] {
+        for case in ["regulation", "fault"] {
+            let fig = |d: &Path| {
+                std::fs::read(
+                    d.join("figures")
+                        .join(controller)
+                        .join(case)
+                        .join("yaw_rate.svg"),
+                )
+                .unwrap()
+            };
+            assert_eq!(fig(a.path()), fig(b.path()), "{controller} {case}");
+        }
+    }
+    // Two controllers × two cases × two directions × two amplitudes.
+    let csv = std::fs::read_to_string(a.path().join("esc.csv")).unwrap();
+    let rows: Vec<&str> = csv.lines().skip(1).collect();
+    assert_eq!(rows.len(), 16, "{csv}");
+    for row in &rows {
+        let f: Vec<&str> = row.split(',').collect();
+        let k: f64 = f[4].parse().unwrap();
+        assert!(f[15].is_empty(), "a run failed: {row}");
+        // S5.2.3 applies from 5A on only.
+        assert_eq!(f[12] == "n/a", k < 5.0, "{row}");
+        // Every number finite, a first peak of the reversal's sign (right of a left steer).
+        let peak: f64 = f[6].parse().unwrap();
+        let left = f[3] == "left";
+        assert!(peak.is_finite() && (peak < 0.0) == left, "{row}");
+        for i in 7..=9 {
+            assert!(f[i].parse::<f64>().unwrap().is_finite(), "{row}");
+        }
+        // The amplitude is k A at the steering wheel.
+        let (a_deg, amplitude): (f64, f64) = (f[2].parse().unwrap(), f[5].parse().unwrap());
+        assert!((amplitude - k * a_deg).abs() < 1e-9, "{row}");
+    }
+    // The verdict table names every controller and case.
+    for needle in ["| adaptive | regulation |", "| none | fault |"] {
+        assert!(printed.contains(needle), "{printed}");
+    }
+    // Only the worst run of each series keeps its trace.
+    let traces = walk(&a.path().join("runs"))
+        .into_iter()
+        .filter(|p| p.ends_with("trace.csv") && !p.to_string_lossy().contains("/sis/"))
+        .count();
+    assert_eq!(traces, 4);
+}
+
+fn walk(dir: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            out.extend(walk(&p));
+        } else {
+            out.push(p);
+        }
+    }
+    out
+}
+
+#[test]
+fn bad_options_name_the_option() {
+    let dir = tempfile::tempdir().unwrap();
+    let vehicle = root().join("vehicles/c3_fourteen_dof.toml");
+    for (extra, needle) in [
+        (
+            vec!["--controller", "adaptive", "--cases", "wet"],
+            "--cases",
+        ),
+        (
+            vec!["--controller", "adaptive", "--directions", "up"],
+            "--directions",
+        ),
+        (vec!["--controller", "adaptive", "--k=-1"], "--k"),
+        (
+            vec!["--controller", "adaptive", "--model", "bicycle"],
+            "--model",
+        ),
+        (vec!["--controller", "fuzzy"], "fuzzy"),
+    ] {
+        let mut args = vec![
+            "supervisor",
+            "esc",
+            "--vehicle",
+            vehicle.to_str().unwrap(),
+            "--out",
+            dir.path().to_str().unwrap(),
+        ];
+        args.extend(extra);
+        let err = execute(Cli::try_parse_from(args).unwrap(), &mut Vec::new()).unwrap_err();
+        assert!(err.to_string().contains(needle), "{err}");
+    }
+    let missing = dir.path().join("nope.toml");
+    let args = [
+        "supervisor",
+        "esc",
+        "--vehicle",
+        missing.to_str().unwrap(),
+        "--controller",
+        "none",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ];
+    let err = execute(Cli::try_parse_from(args).unwrap(), &mut Vec::new()).unwrap_err();
+    assert!(err.to_string().contains("nope.toml"), "{err}");
+}
