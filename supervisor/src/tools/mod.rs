@@ -16,8 +16,8 @@
 
 pub mod bench;
 pub mod compare;
-pub mod export;
 pub mod esc;
+pub mod export;
 pub mod plot;
 pub mod realtime_study;
 pub mod results;
