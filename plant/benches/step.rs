@@ -1,6 +1,11 @@
 #![allow(missing_docs)] // criterion_group! generates undocumented functions
 //! One integration step of each model, and a 10 s 14-DOF scenario at 0.5 ms (20,000 steps):
 //! the target is under 0.05 s on the project's 2-core machine (2.5 µs a step).
+//!
+//! `fourteen_dof_reference` is the 14-DOF step as it was before issue 13 ([`reference`]), timed in
+//! the same run so that the ratio holds whatever the machine's load that day.
+
+mod reference;
 
 use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 use plant::{ModelKind, Plant, PlantConfig, PlantInput, TireModel, VehicleParams};
@@ -49,6 +54,21 @@ fn one_step(c: &mut Criterion) {
             TireModel::MagicFormula,
         ),
     ] {
+        if name == "fourteen_dof_linear_tires" {
+            let mut r = reference::Plant::new(
+                &VehicleParams::thesis(),
+                TireModel::MagicFormula,
+                20.0,
+                0.0005,
+            );
+            let u = input();
+            g.bench_function("fourteen_dof_reference", |b| {
+                b.iter(|| {
+                    assert!(r.step(black_box(&u)));
+                    black_box(r.x[3])
+                })
+            });
+        }
         let mut p = plant(model, tire);
         let u = input();
         g.bench_function(name, |b| {
@@ -80,6 +100,33 @@ fn scenario(c: &mut Criterion) {
                     p.step(&u).expect("step");
                 }
                 black_box(p.measurement())
+            },
+            BatchSize::LargeInput,
+        )
+    });
+    g.bench_function("fourteen_dof_10s_0.5ms_reference", |b| {
+        b.iter_batched(
+            || {
+                reference::Plant::new(
+                    &VehicleParams::thesis(),
+                    TireModel::MagicFormula,
+                    20.0,
+                    0.0005,
+                )
+            },
+            |mut p| {
+                let mut u = input();
+                for k in 0..20_000 {
+                    let t = k as f64 * 0.0005;
+                    let d = if (3.0..6.0).contains(&t) {
+                        0.07 * (t - 3.0).sin()
+                    } else {
+                        0.0
+                    };
+                    u.steer = [d, d, 0.0, 0.0];
+                    assert!(p.step(&u));
+                }
+                black_box(p.x)
             },
             BatchSize::LargeInput,
         )

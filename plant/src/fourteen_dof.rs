@@ -24,10 +24,9 @@
 //! The lateral load transfer is split between the axles by the roll stiffness (equal springs
 //! here), not by b/L and a/L as in the 3-DOF model.
 
-use crate::model::{
-    Actuation, VehicleModel, regularised_sign, slip_angle, slip_ratio, wheel_velocity,
-};
-use crate::params::VehicleParams;
+use crate::math::{self, F4};
+use crate::model::{Actuation, VehicleModel, regularised_sign, slip_ratio, wheel_velocity};
+use crate::params::{RollingResistance, VehicleParams};
 use crate::signals::{STATE_LEN, STATE_NAMES, TireState, WHEELS, idx};
 use crate::tire::{self, MagicFormula};
 use serde::{Deserialize, Serialize};
@@ -44,12 +43,100 @@ pub enum TireModel {
     Linear,
 }
 
+/// What the derivative needs of one corner, looked up once: x_i, y_i, k_s, c_s, k_u, N_i,static
+/// and C_α.
+#[derive(Debug, Clone, Copy)]
+struct Corner {
+    x: f64,
+    y: f64,
+    spring: f64,
+    damper: f64,
+    tire_stiffness: f64,
+    static_load: f64,
+    cornering: f64,
+}
+
+/// The parameters' combinations the derivative uses, worked out when the model is built
+/// instead of at every evaluation (the road slope's sine, the drag factor, the masses' and
+/// inertias' reciprocals).
+#[derive(Debug, Clone, Copy)]
+struct Constants {
+    corners: [Corner; WHEELS],
+    mf: MagicFormula,
+    rolling: [f64; 4],
+    linear_longitudinal: f64,
+    /// R \[m\].
+    radius: f64,
+    /// ½ ρ C_d A_f [kg/m].
+    drag: f64,
+    /// (m + 4 m_u) g sin Q \[N\].
+    grade: f64,
+    /// m h [kg m].
+    sprung_height: f64,
+    inv_total: f64,
+    inv_sprung: f64,
+    inv_unsprung: f64,
+    inv_wheel: f64,
+    inv_yaw: f64,
+    inv_pitch: f64,
+    inv_roll: f64,
+    slip_speed: f64,
+    slip_angle_speed: f64,
+    wheel_speed: f64,
+}
+
+impl Constants {
+    fn new(p: &VehicleParams) -> Self {
+        let geo = &p.geometry;
+        let loads = p.static_loads();
+        let RollingResistance { f0, f1, f2, linear } = p.rolling_resistance;
+        let total = p.total_mass();
+        Self {
+            corners: std::array::from_fn(|i| Corner {
+                x: geo.x(i),
+                y: geo.y(i),
+                spring: p.suspension.spring(i),
+                damper: p.suspension.damper(i),
+                tire_stiffness: p.suspension.tire_stiffness(i),
+                static_load: loads[i],
+                cornering: p.tire.linear.cornering(i),
+            }),
+            mf: MagicFormula::new(&p.tire),
+            rolling: [f0, f1, f2, linear],
+            linear_longitudinal: p.tire.linear.longitudinal,
+            radius: geo.wheel_radius,
+            drag: 0.5 * p.environment.air_density * p.aero.drag_coefficient * p.aero.frontal_area,
+            grade: total * p.environment.gravity * math::sin(p.environment.road_slope),
+            sprung_height: p.mass.sprung * geo.cg_height,
+            inv_total: 1.0 / total,
+            inv_sprung: 1.0 / p.mass.sprung,
+            inv_unsprung: 1.0 / p.mass.unsprung,
+            inv_wheel: 1.0 / p.inertia.wheel,
+            inv_yaw: 1.0 / p.inertia.yaw,
+            inv_pitch: 1.0 / p.inertia.pitch,
+            inv_roll: 1.0 / p.inertia.roll,
+            slip_speed: p.low_speed.slip_speed,
+            slip_angle_speed: p.low_speed.slip_angle_speed,
+            wheel_speed: p.low_speed.wheel_speed,
+        }
+    }
+
+    /// The rolling resistance coefficient of (2.37) at wheel speed `v` [m/s].
+    #[inline]
+    fn rolling_coefficient(&self, v: f64) -> f64 {
+        let [f0, f1, f2, _] = self.rolling;
+        let s = v * (1.0 / 30.0);
+        let s2 = s * s;
+        f0 + f1 * s + f2 * s2 * s2
+    }
+}
+
 /// The 14-DOF model with its parameters.
 #[derive(Debug, Clone)]
 pub struct FourteenDof {
     p: VehicleParams,
     tire_model: TireModel,
-    static_loads: [f64; WHEELS],
+    k: Constants,
     /// Per-wheel grip factors (longitudinal, lateral) that scale the tire force curves: the
     /// road's secret, 1 = nominal.
     pub grip: [[f64; 2]; WHEELS],
@@ -61,7 +148,7 @@ impl FourteenDof {
         Self {
             p: p.clone(),
             tire_model,
-            static_loads: p.static_loads(),
+            k: Constants::new(p),
             grip: [[1.0; 2]; WHEELS],
         }
     }
@@ -90,7 +177,8 @@ impl FourteenDof {
     /// Tire load N_i of corner i for unsprung height `zu` and road height `zr` \[N\].
     #[inline]
     pub fn tire_load(&self, i: usize, zu: f64, zr: f64) -> f64 {
-        (self.static_loads[i] + self.p.suspension.tire_stiffness(i) * (zr - zu)).max(0.0)
+        let c = &self.k.corners[i];
+        (c.static_load + c.tire_stiffness * (zr - zu)).max(0.0)
     }
 }
 
@@ -104,8 +192,7 @@ impl VehicleModel<STATE_LEN> for FourteenDof {
         dx: &mut [f64; STATE_LEN],
         tires: &mut TireState,
     ) {
-        let p = &self.p;
-        let geo = &p.geometry;
+        let k = &self.k;
         let (yaw, vx, vy, r) = (x[idx::YAW], x[idx::VX], x[idx::VY], x[idx::R]);
         let (zd, theta, thetad, phi, phid) = (
             x[idx::ZD],
@@ -114,111 +201,120 @@ impl VehicleModel<STATE_LEN> for FourteenDof {
             x[idx::PHI],
             x[idx::PHID],
         );
-        let m = p.mass.sprung;
-        let total = p.total_mass();
-        let radius = geo.wheel_radius;
-        let mf = MagicFormula::new(&p.tire);
-        let low = &p.low_speed;
+        let radius = k.radius;
 
-        let (sin_theta, cos_theta) = theta.sin_cos();
-        let (sin_phi, cos_phi) = phi.sin_cos();
+        // Body angles: pitch, roll and yaw in one four-lane evaluation.
+        let (F4([sin_theta, sin_phi, sin_yaw, _]), F4([cos_theta, cos_phi, cos_yaw, _])) =
+            math::sin_cos4(F4([theta, phi, yaw, 0.0]));
+
+        // Loads, contact-point velocities and slips of the four wheels; then their tire forces
+        // together (the transcendental functions run four lanes at a time).
+        let mut n = [0.0; WHEELS];
+        let mut v_wx = [0.0; WHEELS];
+        let mut kappa = [0.0; WHEELS];
+        let mut lateral_ratio = [0.0; WHEELS];
+        for i in 0..WHEELS {
+            let corner = &k.corners[i];
+            n[i] = (corner.static_load
+                + corner.tire_stiffness * (u.road_height[i] - x[idx::ZU + i]))
+                .max(0.0);
+            let (vx_i, vy_i) = wheel_velocity(
+                vx,
+                vy,
+                r,
+                corner.x,
+                corner.y,
+                u.cos_steer[i],
+                u.sin_steer[i],
+            );
+            v_wx[i] = vx_i;
+            kappa[i] = slip_ratio(x[idx::OMEGA + i] * radius, vx_i, k.slip_speed);
+            // α = −atan(v_wy / max(|v_wx|, v_αmin)): `slip_angle`, whose floor is positive.
+            lateral_ratio[i] = vy_i / vx_i.abs().max(k.slip_angle_speed);
+        }
+        let alpha = -math::atan4(F4(lateral_ratio));
+        let (F4(force_x), F4(force_y)) = match self.tire_model {
+            TireModel::MagicFormula => k.mf.force4(F4(kappa), alpha, F4(n)),
+            TireModel::Linear => {
+                let mut f = ([0.0; WHEELS], [0.0; WHEELS]);
+                for i in 0..WHEELS {
+                    let t = tire::linear_force(
+                        k.linear_longitudinal,
+                        k.corners[i].cornering,
+                        kappa[i],
+                        alpha.0[i],
+                        n[i],
+                    );
+                    (f.0[i], f.1[i]) = (t.longitudinal, t.lateral);
+                }
+                (F4(f.0), F4(f.1))
+            }
+        };
 
         let (mut sum_x, mut sum_y, mut moment) = (0.0, 0.0, 0.0);
-        let mut wheel_accel = [0.0; WHEELS];
-        let mut suspension = [0.0; WHEELS];
+        let (mut heave, mut pitch, mut roll) = (0.0, 0.0, 0.0);
         for i in 0..WHEELS {
-            let (xi, yi) = (geo.x(i), geo.y(i));
+            let corner = &k.corners[i];
+            let (xi, yi) = (corner.x, corner.y);
             let zu = x[idx::ZU + i];
             let zud = x[idx::ZUD + i];
             let omega = x[idx::OMEGA + i];
-
-            let n = self.tire_load(i, zu, u.road_height[i]);
-            let (c, s) = (u.cos_steer[i], u.sin_steer[i]);
-            let (v_wx, v_wy) = wheel_velocity(vx, vy, r, xi, yi, c, s);
-            let kappa = slip_ratio(omega * radius, v_wx, low.slip_speed);
-            let alpha = slip_angle(v_wx, v_wy, low.slip_angle_speed);
-            let (force, rolling) = match self.tire_model {
-                TireModel::MagicFormula => (
-                    mf.force(kappa, alpha, n),
-                    n * p.rolling_resistance.coefficient(v_wx.abs()),
-                ),
-                TireModel::Linear => (
-                    tire::linear_force(
-                        p.tire.linear.longitudinal,
-                        p.tire.linear.cornering(i),
-                        kappa,
-                        alpha,
-                        n,
-                    ),
-                    n * p.rolling_resistance.linear,
-                ),
+            let rolling = match self.tire_model {
+                TireModel::MagicFormula => n[i] * k.rolling_coefficient(v_wx[i].abs()),
+                TireModel::Linear => n[i] * k.rolling[3],
             };
-            let fx = force.longitudinal * self.grip[i][0];
-            let fy = force.lateral * self.grip[i][1];
+            let fx = force_x[i] * self.grip[i][0];
+            let fy = force_y[i] * self.grip[i][1];
 
+            let (c, s) = (u.cos_steer[i], u.sin_steer[i]);
             let bx = fx * c - fy * s;
             let by = fx * s + fy * c;
             sum_x += bx;
             sum_y += by;
             moment += xi * by - yi * bx;
 
-            let sign = regularised_sign(omega, low.wheel_speed);
-            wheel_accel[i] = (u.wheel_torque[i]
+            let sign = regularised_sign(omega, k.wheel_speed);
+            dx[idx::OMEGA + i] = (u.wheel_torque[i]
                 - u.brake_torque[i] * sign
                 - radius * fx
                 - radius * rolling * sign)
-                / p.inertia.wheel;
+                * k.inv_wheel;
 
             // Corner height and its rate above static equilibrium, and the suspension force.
             let zc = x[idx::Z] - xi * sin_theta + yi * sin_phi;
             let zcd = zd - xi * cos_theta * thetad + yi * cos_phi * phid;
-            suspension[i] = p.suspension.spring(i) * (zu - zc)
-                + p.suspension.damper(i) * (zud - zcd)
-                + u.suspension_force[i];
+            let suspension =
+                corner.spring * (zu - zc) + corner.damper * (zud - zcd) + u.suspension_force[i];
+            heave += suspension;
+            pitch -= xi * suspension;
+            roll += yi * suspension;
             dx[idx::ZU + i] = zud;
-            dx[idx::ZUD + i] = (-suspension[i] + (n - self.static_loads[i])) / p.mass.unsprung;
-            dx[idx::OMEGA + i] = wheel_accel[i];
+            dx[idx::ZUD + i] = (-suspension + (n[i] - corner.static_load)) * k.inv_unsprung;
 
             tires.fx[i] = fx;
             tires.fy[i] = fy;
-            tires.fz[i] = n;
-            tires.slip_ratio[i] = kappa;
-            tires.slip_angle[i] = alpha;
+            tires.fz[i] = n[i];
+            tires.slip_ratio[i] = kappa[i];
+            tires.slip_angle[i] = alpha.0[i];
         }
 
-        let drag = 0.5
-            * p.environment.air_density
-            * p.aero.drag_coefficient
-            * p.aero.frontal_area
-            * vx
-            * vx.abs();
-        let grade = total * p.environment.gravity * p.environment.road_slope.sin();
-        let ax = (sum_x - drag - grade) / total;
-        let ay = sum_y / total;
+        let drag = k.drag * vx * vx.abs();
+        let ax = (sum_x - drag - k.grade) * k.inv_total;
+        let ay = sum_y * k.inv_total;
 
-        let (sin_yaw, cos_yaw) = yaw.sin_cos();
         dx[idx::X] = vx * cos_yaw - vy * sin_yaw;
         dx[idx::Y] = vx * sin_yaw + vy * cos_yaw;
         dx[idx::YAW] = r;
         dx[idx::VX] = ax + vy * r;
         dx[idx::VY] = ay - vx * r;
-        dx[idx::R] = moment / p.inertia.yaw;
+        dx[idx::R] = moment * k.inv_yaw;
 
-        let h = geo.cg_height;
-        let mut heave = 0.0;
-        let mut pitch = 0.0;
-        let mut roll = 0.0;
-        for (i, f) in suspension.iter().enumerate() {
-            heave += f;
-            pitch -= geo.x(i) * f;
-            roll += geo.y(i) * f;
-        }
         dx[idx::Z] = zd;
-        dx[idx::ZD] = heave / m;
+        dx[idx::ZD] = heave * k.inv_sprung;
         dx[idx::THETA] = thetad;
-        dx[idx::THETAD] = (pitch - m * ax * h) / p.inertia.pitch;
+        dx[idx::THETAD] = (pitch - k.sprung_height * ax) * k.inv_pitch;
         dx[idx::PHI] = phid;
-        dx[idx::PHID] = (roll + m * ay * h) / p.inertia.roll;
+        dx[idx::PHID] = (roll + k.sprung_height * ay) * k.inv_roll;
 
         tires.ax = ax;
         tires.ay = ay;

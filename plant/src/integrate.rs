@@ -32,14 +32,33 @@ pub fn rk4<M: VehicleModel<N>, const N: usize>(
     sub_steps: u32,
     tires: &mut TireState,
 ) -> Result<(), NonFiniteState> {
+    rk4_from(model, x, u, dt, sub_steps, tires, None)
+}
+
+/// [`rk4`] given, optionally, the first stage's derivative f(x, u) already evaluated (the
+/// plant's output evaluation at the end of the previous step is that derivative whenever the
+/// input is held): the step then evaluates the model three times instead of four in its first
+/// sub-step, with the same result to the bit. `tires` is then left as it was for that sub-step.
+pub fn rk4_from<M: VehicleModel<N>, const N: usize>(
+    model: &M,
+    x: &mut [f64; N],
+    u: &Actuation,
+    dt: f64,
+    sub_steps: u32,
+    tires: &mut TireState,
+    first_derivative: Option<&[f64; N]>,
+) -> Result<(), NonFiniteState> {
     let h = dt / f64::from(sub_steps.max(1));
     let mut k1 = [0.0; N];
     let mut k2 = [0.0; N];
     let mut k3 = [0.0; N];
     let mut k4 = [0.0; N];
     let mut xs = [0.0; N];
-    for _ in 0..sub_steps.max(1) {
-        model.derivative(x, u, &mut k1, tires);
+    for sub_step in 0..sub_steps.max(1) {
+        match first_derivative {
+            Some(d) if sub_step == 0 => k1 = *d,
+            _ => model.derivative(x, u, &mut k1, tires),
+        }
         for i in 0..N {
             xs[i] = x[i] + 0.5 * h * k1[i];
         }

@@ -17,6 +17,7 @@
 pub mod fourteen_dof;
 pub mod integrate;
 pub mod linear;
+pub mod math;
 pub mod model;
 pub mod params;
 pub mod plant;

@@ -90,7 +90,7 @@ impl LinearThreeDof {
         let iz = p.inertia.yaw;
         let radius = p.geometry.wheel_radius;
         let (drag_slope, drag0) = drag(p, v0);
-        let grade = p.environment.gravity * p.environment.road_slope.sin();
+        let grade = p.environment.gravity * crate::math::sin(p.environment.road_slope);
         let ax0 = -drag0 / m - grade;
         let loads = ThreeDof::new(p).loads(ax0, 0.0);
 
@@ -156,7 +156,7 @@ impl LinearFourteenDof {
         let mu_mass = p.mass.unsprung;
         let cr = p.rolling_resistance.linear;
         let (drag_slope, drag0) = drag(p, v0);
-        let grade = p.environment.gravity * p.environment.road_slope.sin();
+        let grade = p.environment.gravity * crate::math::sin(p.environment.road_slope);
         let loads = p.static_loads();
 
         let mut a = SMatrix::<f64, STATE_LEN, STATE_LEN>::zeros();

@@ -26,11 +26,9 @@ impl Actuation {
     /// Sets the steering angles and their sine and cosine.
     pub fn set_steer(&mut self, steer: [f64; WHEELS]) {
         self.steer = steer;
-        for i in 0..WHEELS {
-            let (s, c) = steer[i].sin_cos();
-            self.sin_steer[i] = s;
-            self.cos_steer[i] = c;
-        }
+        let (s, c) = crate::math::sin_cos4(crate::math::F4(steer));
+        self.sin_steer = s.0;
+        self.cos_steer = c.0;
     }
 }
 
@@ -62,9 +60,17 @@ pub fn wheel_velocity(vx: f64, vy: f64, r: f64, xi: f64, yi: f64, c: f64, s: f64
 
 /// Slip angle α = −atan2(v_wy, max(|v_wx|, v_αmin)) (SPEC sections 3-4, with the low-speed floor;
 /// equal to δ − atan2(V_y + x r, V_x − y r) when rolling forward).
+///
+/// The floored speed is positive, so atan2 is the arc tangent of the ratio: one division and
+/// an `atan` instead of `atan2`'s quadrant logic (a zero floor falls back to atan2).
 #[inline]
 pub fn slip_angle(v_wx: f64, v_wy: f64, v_alpha_min: f64) -> f64 {
-    -v_wy.atan2(v_wx.abs().max(v_alpha_min))
+    let along = v_wx.abs().max(v_alpha_min);
+    if along > 0.0 {
+        -crate::math::atan(v_wy / along)
+    } else {
+        -libm::atan2(v_wy, along)
+    }
 }
 
 /// Longitudinal slip κ = (ωR − v_wx)/max(|ωR|, |v_wx|, v_min) (2.29, generalised, SPEC section 4).

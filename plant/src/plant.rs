@@ -211,6 +211,9 @@ impl Default for Effectiveness {
     }
 }
 
+// One per plant, built once and never moved on a step: the variants' sizes do not matter, and
+// keeping the 14-DOF model inline spares its derivative an indirection.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 enum Model {
     Three(ThreeDof, [f64; 6]),
@@ -231,6 +234,34 @@ pub struct Plant {
     tires: TireState,
     effectiveness: Effectiveness,
     grip: [[f64; 2]; WHEELS],
+    /// ẋ of the output evaluation at the current state (the first N entries for an N-state
+    /// model), with the actuation and grip it was evaluated for: the next step's first RK4
+    /// stage when the input is held (a controller's command lasts its control period).
+    outputs_derivative: [f64; STATE_LEN],
+    outputs_for: (Actuation, [[f64; 2]; WHEELS]),
+}
+
+/// Whether two actuations are the same bits (a NaN equals itself, −0 differs from 0: what
+/// decides whether a derivative evaluated for one serves for the other).
+fn same_bits(a: &Actuation, b: &Actuation) -> bool {
+    let arrays = |u: &Actuation| {
+        [
+            u.steer,
+            u.cos_steer,
+            u.sin_steer,
+            u.wheel_torque,
+            u.brake_torque,
+            u.suspension_force,
+            u.road_height,
+        ]
+    };
+    let (x, y) = (arrays(a), arrays(b));
+    (0..x.len()).all(|k| (0..WHEELS).all(|i| x[k][i].to_bits() == y[k][i].to_bits()))
+}
+
+/// Whether two sets of grip factors are the same bits.
+fn same_grip(a: &[[f64; 2]; WHEELS], b: &[[f64; 2]; WHEELS]) -> bool {
+    (0..WHEELS).all(|i| (0..2).all(|j| a[i][j].to_bits() == b[i][j].to_bits()))
 }
 
 impl Plant {
@@ -296,6 +327,8 @@ impl Plant {
             tires: TireState::default(),
             effectiveness: Effectiveness::default(),
             grip: [[1.0; 2]; WHEELS],
+            outputs_derivative: [0.0; STATE_LEN],
+            outputs_for: (Actuation::default(), [[1.0; 2]; WHEELS]),
         };
         plant.actuation.set_steer([0.0; WHEELS]);
         plant.refresh_outputs();
@@ -366,16 +399,22 @@ impl Plant {
             self.actuation.suspension_force[i] = input.suspension_force[i] * e.suspension[i];
             self.actuation.road_height[i] = input.road_height[i];
         }
-        self.actuation.set_steer(steer);
+        // The steering's sine and cosine only when the angles change.
+        if (0..WHEELS).any(|i| steer[i].to_bits() != self.actuation.steer[i].to_bits()) {
+            self.actuation.set_steer(steer);
+        }
 
         let (dt, n) = (self.config.step, self.config.sub_steps);
         let u = &self.actuation;
+        let first = (same_bits(u, &self.outputs_for.0)
+            && same_grip(&self.grip, &self.outputs_for.1))
+        .then_some(&self.outputs_derivative);
         let mut scratch = TireState::default();
         let result = match &mut self.model {
-            Model::Three(m, x) => advance(m, x, u, dt, n, &mut scratch),
-            Model::Fourteen(m, x) => advance(m, x, u, dt, n, &mut scratch),
-            Model::LinearThree(m, x) => advance(m.as_ref(), x, u, dt, n, &mut scratch),
-            Model::LinearFourteen(m, x) => advance(m.as_ref(), x, u, dt, n, &mut scratch),
+            Model::Three(m, x) => advance(m, x, u, dt, n, &mut scratch, first),
+            Model::Fourteen(m, x) => advance(m, x, u, dt, n, &mut scratch, first),
+            Model::LinearThree(m, x) => advance(m.as_ref(), x, u, dt, n, &mut scratch, first),
+            Model::LinearFourteen(m, x) => advance(m.as_ref(), x, u, dt, n, &mut scratch, first),
         };
         let failure = match result {
             Err(e) => Some(StepFailure::NonFinite(e)),
@@ -411,12 +450,14 @@ impl Plant {
     fn refresh_outputs(&mut self) {
         let u = &self.actuation;
         let t = &mut self.tires;
+        let dx = &mut self.outputs_derivative;
         match &self.model {
-            Model::Three(m, x) => m.derivative(x, u, &mut [0.0; 6], t),
-            Model::Fourteen(m, x) => m.derivative(x, u, &mut [0.0; STATE_LEN], t),
-            Model::LinearThree(m, x) => m.derivative(x, u, &mut [0.0; 6], t),
-            Model::LinearFourteen(m, x) => m.derivative(x, u, &mut [0.0; STATE_LEN], t),
+            Model::Three(m, x) => m.derivative(x, u, first_n(dx), t),
+            Model::Fourteen(m, x) => m.derivative(x, u, dx, t),
+            Model::LinearThree(m, x) => m.derivative(x, u, first_n(dx), t),
+            Model::LinearFourteen(m, x) => m.derivative(x, u, dx, t),
         }
+        self.outputs_for = (self.actuation, self.grip);
     }
 
     /// The state in the common 24-state layout (states the model lacks are 0; a 3-DOF car's
@@ -491,6 +532,12 @@ fn central_share(p: &VehicleParams, i: usize) -> f64 {
     }
 }
 
+/// The first N entries of a state-length array (N ≤ [`STATE_LEN`]: every model's state fits).
+fn first_n<const N: usize>(a: &mut [f64; STATE_LEN]) -> &mut [f64; N] {
+    const { assert!(N <= STATE_LEN) };
+    (&mut a[..N]).try_into().expect("N <= STATE_LEN")
+}
+
 fn advance<M: VehicleModel<N>, const N: usize>(
     model: &M,
     x: &mut [f64; N],
@@ -498,9 +545,11 @@ fn advance<M: VehicleModel<N>, const N: usize>(
     dt: f64,
     sub_steps: u32,
     tires: &mut TireState,
+    first_derivative: Option<&[f64; STATE_LEN]>,
 ) -> Result<(), NonFiniteState> {
     let before = *x;
-    let r = integrate::rk4(model, x, u, dt, sub_steps, tires);
+    let first = first_derivative.and_then(|d| <&[f64; N]>::try_from(&d[..N]).ok());
+    let r = integrate::rk4_from(model, x, u, dt, sub_steps, tires, first);
     if r.is_err() {
         *x = before;
     }

@@ -22,7 +22,7 @@
 //!
 //! The thesis' 3-DOF model has no rolling resistance, and neither has this one.
 
-use crate::model::{Actuation, VehicleModel, regularised_sign, slip_angle, wheel_velocity};
+use crate::model::{Actuation, VehicleModel, regularised_sign, wheel_velocity};
 use crate::params::VehicleParams;
 use crate::signals::{TireState, WHEELS};
 
@@ -55,6 +55,8 @@ pub const STATE_NAMES: [&str; 6] = ["x", "y", "yaw", "vx", "vy", "yaw_rate"];
 #[derive(Debug, Clone)]
 pub struct ThreeDof {
     p: VehicleParams,
+    /// m g sin Q, worked out once \[N\].
+    grade: f64,
     /// Per-wheel grip factors (longitudinal, lateral): the road's secret, 1 = nominal.
     pub grip: [[f64; 2]; WHEELS],
 }
@@ -64,6 +66,9 @@ impl ThreeDof {
     pub fn new(p: &VehicleParams) -> Self {
         Self {
             p: p.clone(),
+            grade: p.mass.sprung
+                * p.environment.gravity
+                * crate::math::sin(p.environment.road_slope),
             grip: [[1.0; 2]; WHEELS],
         }
     }
@@ -111,10 +116,10 @@ impl VehicleModel<6> for ThreeDof {
             * p.aero.frontal_area
             * vx
             * vx.abs();
-        let grade = m * p.environment.gravity * p.environment.road_slope.sin();
+        let grade = self.grade;
 
         // Contact-point velocities, slip angles and longitudinal forces do not depend on loads.
-        let mut alpha = [0.0; WHEELS];
+        let mut lateral_ratio = [0.0; WHEELS];
         let mut fx_cmd = [0.0; WHEELS];
         for i in 0..WHEELS {
             let (v_wx, v_wy) = wheel_velocity(
@@ -126,11 +131,14 @@ impl VehicleModel<6> for ThreeDof {
                 u.cos_steer[i],
                 u.sin_steer[i],
             );
-            alpha[i] = slip_angle(v_wx, v_wy, p.low_speed.slip_angle_speed);
+            // α = −atan(v_wy / max(|v_wx|, v_αmin)): `slip_angle`, whose floor is positive; the
+            // four wheels' arc tangents are evaluated together below.
+            lateral_ratio[i] = v_wy / v_wx.abs().max(p.low_speed.slip_angle_speed);
             let brake = u.brake_torque[i] / radius
                 * regularised_sign(v_wx, radius * p.low_speed.wheel_speed);
             fx_cmd[i] = u.wheel_torque[i] / radius - brake;
         }
+        let alpha = (-crate::math::atan4(crate::math::F4(lateral_ratio))).0;
 
         let (mut ax, mut ay) = (0.0, 0.0);
         let mut n = [0.0; WHEELS];
@@ -158,7 +166,7 @@ impl VehicleModel<6> for ThreeDof {
             ay = sum_y / m;
         }
 
-        let (sin_yaw, cos_yaw) = yaw.sin_cos();
+        let (sin_yaw, cos_yaw) = crate::math::sin_cos(yaw);
         dx[0] = vx * cos_yaw - vy * sin_yaw;
         dx[1] = vx * sin_yaw + vy * cos_yaw;
         dx[2] = r;

@@ -25,7 +25,8 @@
 //! assert!((lon.peak() - 4285.6).abs() < 0.1);
 //! ```
 
-use crate::params::{Curvature, LateralMf, LongitudinalMf, Tire};
+use crate::math::{self, F4, M4};
+use crate::params::{Curvature, Tire};
 
 /// Loads below this are treated as this for the coefficients (which divide by F_z); the force is
 /// then scaled by the real (clipped at zero) load, so a lifted wheel makes no force \[N\].
@@ -40,147 +41,303 @@ pub struct TireForce {
     pub lateral: f64,
 }
 
-/// The magic formula of a tire: borrowed coefficients, evaluated at a load on demand.
+/// The magic formula of a tire: its coefficients, with the load-independent factors worked out
+/// once, evaluated at a load on demand.
 #[derive(Debug, Clone, Copy)]
-pub struct MagicFormula<'a> {
-    lon: &'a LongitudinalMf,
-    lat: &'a LateralMf,
+pub struct MagicFormula {
+    /// b0..b12 of C.4.
+    lon: [f64; 13],
+    /// F_z0, pcy1, pdy1, pdy2 of C.5.
+    fz0: f64,
+    pcy1: f64,
+    pdy1: f64,
+    pdy2: f64,
+    /// |pky1| F_z0, the largest cornering stiffness \[N/rad\].
+    ky_max: f64,
+    /// 1/(pky2 F_z0) \[1/N\].
+    inv_ky_load: f64,
+    /// 1/F_z0 \[1/N\].
+    inv_fz0: f64,
+    /// pey1, pey2, pey3 with the MF 5.2 curvature, zeros with E = 0 (which make E exactly 0).
+    pey: [f64; 3],
+    /// Whether the lateral curvature E can be nonzero (it costs an arc tangent more).
+    curved: bool,
+    /// 1/C_y: the combined-slip formula divides by the shape factor.
+    inv_cy: f64,
 }
 
 /// The longitudinal magic formula at one load: F_x0(κ) = D sin(C atan(B φ)) + S_v,
 /// φ = (1 − E)(κ + S_h) + (E/B) atan(B(κ + S_h)), κ in percent (C.4, 1989 form).
+///
+/// `T` is `f64` for one wheel or [`F4`] for four (what the 14-DOF model evaluates); a curve of
+/// one wheel is evaluated as lane 0 of four, so both give the same bits.
 #[derive(Debug, Clone, Copy)]
-pub struct LongitudinalCurve {
-    b: f64,
-    c: f64,
-    d: f64,
-    e: f64,
-    sh: f64,
-    sv: f64,
+pub struct LongitudinalCurve<T = f64> {
+    b: T,
+    c: T,
+    d: T,
+    e: T,
+    sh: T,
+    sv: T,
     /// Real load over the coefficient load: 1 unless the wheel is (nearly) lifted.
-    scale: f64,
+    scale: T,
+    /// K_x/D_x = 100 BCD/(D + S_v): the normalised slip s_x per unit slip ratio (the scale
+    /// cancels).
+    slope_over_peak: T,
+    /// (D + S_v)/(C D): B times the percent slip at which the linear part reaches s times the
+    /// peak, per unit s.
+    bk_per_s: T,
+    /// B S_h.
+    b_sh: T,
 }
 
 /// The lateral magic formula at one load: F_y0(α) = D sin(C atan(Bα − E(Bα − atan(Bα))))
-/// (C.5, MF 5.2 form with camber and shifts zero).
+/// (C.5, MF 5.2 form with camber and shifts zero). `T` as for [`LongitudinalCurve`].
 #[derive(Debug, Clone, Copy)]
-pub struct LateralCurve {
-    b: f64,
-    c: f64,
-    d: f64,
+pub struct LateralCurve<T = f64> {
+    b: T,
+    c: T,
+    d: T,
     /// E at positive slip and at negative slip (equal unless the MF 5.2 curvature is chosen).
-    e_pos: f64,
-    e_neg: f64,
-    scale: f64,
+    e_pos: T,
+    e_neg: T,
+    scale: T,
+    /// K_y/D_y = B C: the normalised slip s_y per radian (the scale cancels).
+    slope_over_peak: T,
+    /// 1/C: B times the slip angle at which the linear part reaches s times the peak, per
+    /// unit s.
+    ba_per_s: T,
+    /// Whether E can be nonzero (an arc tangent more).
+    curved: bool,
 }
 
-impl<'a> MagicFormula<'a> {
+impl MagicFormula {
     /// The magic formula of the vehicle's tires.
-    pub fn new(tire: &'a Tire) -> Self {
+    pub fn new(tire: &Tire) -> Self {
+        let l = &tire.longitudinal;
+        let p = &tire.lateral;
+        let (pey, curved) = match p.curvature {
+            Curvature::Zero => ([0.0; 3], false),
+            Curvature::Mf52 => ([p.pey1, p.pey2, p.pey3], true),
+        };
         Self {
-            lon: &tire.longitudinal,
-            lat: &tire.lateral,
+            lon: [
+                l.b0, l.b1, l.b2, l.b3, l.b4, l.b5, l.b6, l.b7, l.b8, l.b9, l.b10, l.b11, l.b12,
+            ],
+            fz0: p.nominal_load,
+            pcy1: p.pcy1,
+            pdy1: p.pdy1,
+            pdy2: p.pdy2,
+            ky_max: p.pky1.abs() * p.nominal_load,
+            inv_ky_load: 1.0 / (p.pky2 * p.nominal_load),
+            inv_fz0: 1.0 / p.nominal_load,
+            pey,
+            curved,
+            inv_cy: 1.0 / p.pcy1,
         }
+    }
+
+    /// The load the coefficients are computed at, and the scale of the force to the real load.
+    #[inline(always)]
+    fn coefficient_load(fz: F4) -> (F4, F4) {
+        let min = F4::splat(MIN_COEFFICIENT_LOAD);
+        let load = fz.max(min);
+        let scale = fz.ge(min).select(
+            F4::splat(1.0),
+            fz.max(F4::splat(0.0)) / MIN_COEFFICIENT_LOAD,
+        );
+        (load, scale)
     }
 
     /// The longitudinal curve at load `fz` \[N\].
+    #[inline]
     pub fn longitudinal_curve(&self, fz: f64) -> LongitudinalCurve {
-        let p = self.lon;
-        let load = fz.max(MIN_COEFFICIENT_LOAD);
-        let scale = fz.max(0.0) / load;
-        let f = load / 1000.0; // the 1989 form takes kN
-        let c = p.b0;
-        let d = (p.b1 * f + p.b2) * f;
-        let bcd = (p.b3 * f * f + p.b4 * f) * (-p.b5 * f).exp();
-        LongitudinalCurve {
-            b: bcd / (c * d),
-            c,
-            d,
-            e: p.b6 * f * f + p.b7 * f + p.b8,
-            sh: p.b9 * f + p.b10,
-            sv: p.b11 * f + p.b12,
-            scale,
-        }
+        self.longitudinal_curve4(F4::splat(fz)).lane(0)
     }
 
     /// The lateral curve at load `fz` \[N\].
+    #[inline]
     pub fn lateral_curve(&self, fz: f64) -> LateralCurve {
-        let p = self.lat;
-        let load = fz.max(MIN_COEFFICIENT_LOAD);
-        let scale = fz.max(0.0) / load;
-        let fz0 = p.nominal_load;
-        let df = (load - fz0) / fz0;
-        let c = p.pcy1;
-        let d = (p.pdy1 + p.pdy2 * df) * load;
-        // K = |pky1| F_z0 sin(2 atan(F_z/(pky2 F_z0))), with sin(2 atan q) = 2q/(1 + q²).
-        let q = load / (p.pky2 * fz0);
-        let k = p.pky1.abs() * fz0 * (2.0 * q / (1.0 + q * q));
-        let (e_pos, e_neg) = match p.curvature {
-            Curvature::Zero => (0.0, 0.0),
-            Curvature::Mf52 => {
-                let e0 = p.pey1 + p.pey2 * df;
-                // MF 5.2 caps E at 1 so that the curve stays single-valued.
-                (
-                    (e0 * (1.0 - p.pey3)).min(1.0),
-                    (e0 * (1.0 + p.pey3)).min(1.0),
-                )
-            }
-        };
-        LateralCurve {
-            b: k / (c * d),
-            c,
+        self.lateral_curve4(F4::splat(fz)).lane(0)
+    }
+
+    /// The longitudinal curves of four wheels at loads `fz` \[N\].
+    #[inline(always)]
+    pub fn longitudinal_curve4(&self, fz: F4) -> LongitudinalCurve<F4> {
+        let [b0, b1, b2, b3, b4, b5, b6, b7, b8, b9, b10, b11, b12] = self.lon;
+        let (load, scale) = Self::coefficient_load(fz);
+        let f = load / 1000.0; // the 1989 form takes kN
+        let d = (f * b1 + b2) * f;
+        let bcd = (f * f * b3 + f * b4) * math::exp4(f * -b5);
+        let inv_cd = 1.0 / (d * b0);
+        let b = bcd * inv_cd;
+        let sh = f * b9 + b10;
+        let sv = f * b11 + b12;
+        LongitudinalCurve {
+            b,
+            c: F4::splat(b0),
             d,
-            e_pos,
-            e_neg,
+            e: f * f * b6 + f * b7 + b8,
+            sh,
+            sv,
             scale,
+            slope_over_peak: bcd * 100.0 / (d + sv),
+            bk_per_s: (d + sv) * inv_cd,
+            b_sh: b * sh,
+        }
+    }
+
+    /// The lateral curves of four wheels at loads `fz` \[N\].
+    #[inline(always)]
+    pub fn lateral_curve4(&self, fz: F4) -> LateralCurve<F4> {
+        let (load, scale) = Self::coefficient_load(fz);
+        let df = (load - self.fz0) * self.inv_fz0;
+        let c = self.pcy1;
+        let d = (df * self.pdy2 + self.pdy1) * load;
+        // K = |pky1| F_z0 sin(2 atan(F_z/(pky2 F_z0))), with sin(2 atan q) = 2q/(1 + q²).
+        let q = load * self.inv_ky_load;
+        let k = (q * 2.0 / (q * q + 1.0)) * self.ky_max;
+        // MF 5.2 caps E at 1 so that the curve stays single-valued; zero coefficients give 0.
+        let [pey1, pey2, pey3] = self.pey;
+        let e0 = df * pey2 + pey1;
+        LateralCurve {
+            b: k / (d * c),
+            c: F4::splat(c),
+            d,
+            e_pos: (e0 * (1.0 - pey3)).min(F4::splat(1.0)),
+            e_neg: (e0 * (1.0 + pey3)).min(F4::splat(1.0)),
+            scale,
+            slope_over_peak: k / d,
+            ba_per_s: F4::splat(self.inv_cy),
+            curved: self.curved,
         }
     }
 
     /// Combined-slip tire force at slip ratio `kappa` [-], slip angle `alpha` \[rad\] and load `fz`
     /// \[N\], before grip factors (see the module doc for the method).
+    #[inline]
     pub fn force(&self, kappa: f64, alpha: f64, fz: f64) -> TireForce {
-        if fz <= 0.0 {
-            return TireForce::default();
+        let (fx, fy) = self.force4(F4::splat(kappa), F4::splat(alpha), F4::splat(fz));
+        TireForce {
+            longitudinal: fx.0[0],
+            lateral: fy.0[0],
         }
-        let lon = self.longitudinal_curve(fz);
-        let lat = self.lateral_curve(fz);
-        combined(&lon, &lat, kappa, alpha)
+    }
+
+    /// [`MagicFormula::force`] of four wheels at once: (F_x, F_y) per wheel, the same bits as
+    /// four calls. Each operation works on the four wheels together (SIMD pairs here).
+    #[inline]
+    pub fn force4(&self, kappa: F4, alpha: F4, fz: F4) -> (F4, F4) {
+        let lon = self.longitudinal_curve4(fz);
+        let lat = self.lateral_curve4(fz);
+        combined4(&lon, &lat, kappa, alpha, fz.le(F4::splat(0.0)))
     }
 }
 
 /// Combined slip of two pure-slip curves at the same load (module doc).
+#[inline]
 pub fn combined(lon: &LongitudinalCurve, lat: &LateralCurve, kappa: f64, alpha: f64) -> TireForce {
-    let (kx, dx) = (lon.slope(), lon.peak());
-    let (ky, dy) = (lat.slope(), lat.peak());
-    if dx <= 0.0 || dy <= 0.0 {
-        return TireForce::default();
+    let lifted = F4::splat(0.0).gt(F4::splat(0.0)); // never
+    let (fx, fy) = combined4(
+        &lon.splat(),
+        &lat.splat(),
+        F4::splat(kappa),
+        F4::splat(alpha),
+        lifted,
+    );
+    TireForce {
+        longitudinal: fx.0[0],
+        lateral: fy.0[0],
     }
-    let sx = kx * kappa / dx;
-    let sy = ky * alpha / dy;
+}
+
+/// The combined-slip forces (F_x, F_y) of four wheels, without branches: zero where the wheel
+/// is `lifted` (load ≤ 0) or a peak is not positive, NaN where an input is.
+///
+/// Written so that the load scale and B cancel: s_x = (K_x/D_x) κ, s_y = (K_y/D_y) α, and each
+/// curve is entered at B times its slip, B x = ±s (D + S_v)/(C D) + B S_h longitudinally and
+/// B α = ±s/C laterally, which is where the linear part reaches s times the peak: three
+/// divisions fewer per wheel than dividing by the slopes and multiplying by B again, the same
+/// force to a few ulps.
+#[inline(always)]
+fn combined4(
+    lon: &LongitudinalCurve<F4>,
+    lat: &LateralCurve<F4>,
+    kappa: F4,
+    alpha: F4,
+    lifted: M4,
+) -> (F4, F4) {
+    let zero = F4::splat(0.0);
+    let no_force = lifted | lon.peak().le(zero) | lat.peak().le(zero);
+    let sx = lon.slope_over_peak * kappa;
+    let sy = lat.slope_over_peak * alpha;
     // No overflow is possible at these magnitudes, so the plain root (hypot is slower).
     let s = (sx * sx + sy * sy).sqrt();
-    if s < 1e-12 {
-        // The linear limit: the curves' slopes.
-        return TireForce {
-            longitudinal: kx * kappa,
-            lateral: ky * alpha,
-        };
+    let inv_s = 1.0 / s;
+    let fx = sx.abs() * inv_s * lon.force_at((s * lon.bk_per_s).copysign(kappa) + lon.b_sh);
+    let fy = sy.abs() * inv_s * lat.force_at((s * lat.ba_per_s).copysign(alpha));
+    // Below s = 1e-12 the linear limit: the curves' slopes.
+    let linear = s.lt(F4::splat(1e-12));
+    let fx = linear.select(lon.slope() * kappa, fx);
+    let fy = linear.select(lat.slope() * alpha, fy);
+    (no_force.select(zero, fx), no_force.select(zero, fy))
+}
+
+impl LongitudinalCurve<F4> {
+    /// F_x0 at B (κ + S_h), κ in percent: B φ = (1 − E) B k + E atan(B k).
+    #[inline(always)]
+    fn force_at(&self, bk: F4) -> F4 {
+        let b_phi = (1.0 - self.e) * bk + self.e * math::atan4(bk);
+        self.scale * (self.d * math::sin_bounded4(self.c * math::atan4(b_phi)) + self.sv)
     }
-    let fx = (sx.abs() / s) * lon.force((s * dx / kx).copysign(kappa));
-    let fy = (sy.abs() / s) * lat.force((s * dy / ky).copysign(alpha));
-    TireForce {
-        longitudinal: fx,
-        lateral: fy,
+    #[inline(always)]
+    fn peak(&self) -> F4 {
+        self.scale * (self.d + self.sv)
+    }
+    #[inline(always)]
+    fn slope(&self) -> F4 {
+        self.scale * self.b * self.c * self.d * 100.0
+    }
+    /// Wheel `i`'s curve.
+    #[inline(always)]
+    fn lane(&self, i: usize) -> LongitudinalCurve {
+        LongitudinalCurve {
+            b: self.b.0[i],
+            c: self.c.0[i],
+            d: self.d.0[i],
+            e: self.e.0[i],
+            sh: self.sh.0[i],
+            sv: self.sv.0[i],
+            scale: self.scale.0[i],
+            slope_over_peak: self.slope_over_peak.0[i],
+            bk_per_s: self.bk_per_s.0[i],
+            b_sh: self.b_sh.0[i],
+        }
     }
 }
 
 impl LongitudinalCurve {
+    /// The curve in four equal lanes.
+    #[inline(always)]
+    fn splat(&self) -> LongitudinalCurve<F4> {
+        LongitudinalCurve {
+            b: F4::splat(self.b),
+            c: F4::splat(self.c),
+            d: F4::splat(self.d),
+            e: F4::splat(self.e),
+            sh: F4::splat(self.sh),
+            sv: F4::splat(self.sv),
+            scale: F4::splat(self.scale),
+            slope_over_peak: F4::splat(self.slope_over_peak),
+            bk_per_s: F4::splat(self.bk_per_s),
+            b_sh: F4::splat(self.b_sh),
+        }
+    }
     /// F_x0 at slip ratio `kappa` (a ratio, not percent) \[N\].
     #[inline]
     pub fn force(&self, kappa: f64) -> f64 {
-        let k = 100.0 * kappa + self.sh;
-        let phi = (1.0 - self.e) * k + (self.e / self.b) * (self.b * k).atan();
-        self.scale * (self.d * (self.c * (self.b * phi).atan()).sin() + self.sv)
+        let c = self.splat();
+        c.force_at(c.b * (F4::splat(kappa) * 100.0 + c.sh)).0[0]
     }
     /// The peak force D (plus S_v) \[N\].
     pub fn peak(&self) -> f64 {
@@ -192,19 +349,64 @@ impl LongitudinalCurve {
     }
 }
 
+impl LateralCurve<F4> {
+    /// F_y0 at B α; without the MF 5.2 curvature E is 0 and its arc tangent is skipped.
+    #[inline(always)]
+    fn force_at(&self, ba: F4) -> F4 {
+        let arg = if self.curved {
+            let e = ba.ge(F4::splat(0.0)).select(self.e_pos, self.e_neg);
+            ba - e * (ba - math::atan4(ba))
+        } else {
+            ba
+        };
+        self.scale * self.d * math::sin_bounded4(self.c * math::atan4(arg))
+    }
+    #[inline(always)]
+    fn peak(&self) -> F4 {
+        self.scale * self.d
+    }
+    #[inline(always)]
+    fn slope(&self) -> F4 {
+        self.scale * self.b * self.c * self.d
+    }
+    /// Wheel `i`'s curve.
+    #[inline(always)]
+    fn lane(&self, i: usize) -> LateralCurve {
+        LateralCurve {
+            b: self.b.0[i],
+            c: self.c.0[i],
+            d: self.d.0[i],
+            e_pos: self.e_pos.0[i],
+            e_neg: self.e_neg.0[i],
+            scale: self.scale.0[i],
+            slope_over_peak: self.slope_over_peak.0[i],
+            ba_per_s: self.ba_per_s.0[i],
+            curved: self.curved,
+        }
+    }
+}
+
 impl LateralCurve {
+    /// The curve in four equal lanes.
+    #[inline(always)]
+    fn splat(&self) -> LateralCurve<F4> {
+        LateralCurve {
+            b: F4::splat(self.b),
+            c: F4::splat(self.c),
+            d: F4::splat(self.d),
+            e_pos: F4::splat(self.e_pos),
+            e_neg: F4::splat(self.e_neg),
+            scale: F4::splat(self.scale),
+            slope_over_peak: F4::splat(self.slope_over_peak),
+            ba_per_s: F4::splat(self.ba_per_s),
+            curved: self.curved,
+        }
+    }
     /// F_y0 at slip angle `alpha` \[rad\] \[N\].
     #[inline]
     pub fn force(&self, alpha: f64) -> f64 {
-        let e = if alpha >= 0.0 { self.e_pos } else { self.e_neg };
-        let ba = self.b * alpha;
-        // With E = 0 (the thesis' curves) the curvature term vanishes: skip its atan.
-        let arg = if e == 0.0 {
-            ba
-        } else {
-            ba - e * (ba - ba.atan())
-        };
-        self.scale * self.d * (self.c * arg.atan()).sin()
+        let c = self.splat();
+        c.force_at(c.b * alpha).0[0]
     }
     /// The peak force D \[N\].
     pub fn peak(&self) -> f64 {
