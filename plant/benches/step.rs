@@ -3,7 +3,8 @@
 //! the target is under 0.05 s on the project's 2-core machine (2.5 µs a step).
 //!
 //! `fourteen_dof_reference` is the 14-DOF step as it was before issue 13 ([`reference`]), timed in
-//! the same run so that the ratio holds whatever the machine's load that day.
+//! the same run so that the ratio holds whatever the machine's load that day; the
+//! `input_changing` pair steps both with a steering angle that changes at every step.
 
 mod reference;
 
@@ -78,6 +79,38 @@ fn one_step(c: &mut Criterion) {
             })
         });
     }
+    // The input above is held, as a controller's command is for its period, so the plant's step
+    // reuses its output evaluation as the first RK4 stage. With a steering angle that changes at
+    // every step it cannot: the dearer case, old and new.
+    let changing = |k: &mut u64| {
+        *k += 1;
+        let d = 0.05 * (2.0 * 0.0005 * (*k % 10_000) as f64).cos();
+        PlantInput {
+            steer: [d, d, 0.0, 0.0],
+            ..input()
+        }
+    };
+    let mut r = reference::Plant::new(
+        &VehicleParams::thesis(),
+        TireModel::MagicFormula,
+        20.0,
+        0.0005,
+    );
+    let mut k = 0;
+    g.bench_function("fourteen_dof_input_changing_reference", |b| {
+        b.iter(|| {
+            assert!(r.step(black_box(&changing(&mut k))));
+            black_box(r.x[3])
+        })
+    });
+    let mut p = plant(ModelKind::FourteenDof, TireModel::MagicFormula);
+    let mut k = 0;
+    g.bench_function("fourteen_dof_input_changing", |b| {
+        b.iter(|| {
+            p.step(black_box(&changing(&mut k))).expect("step");
+            black_box(p.truth().state[3])
+        })
+    });
     g.finish();
 }
 
