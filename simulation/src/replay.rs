@@ -528,7 +528,7 @@ fn attach_log(bin: &Path, scenario: &mut Scenario, whole: &Whole) -> Result<(), 
              differ): copy the run's own commands.csv and overruns.csv with the recording",
         )),
         (Some(_), Some(_)) => {
-            let log = files::read(dir, scenario, whole.steps).map_err(log_error)?;
+            let log = files::read(dir, scenario.control_ratio(), whole.steps).map_err(log_error)?;
             scenario.replayed_timing = Some(Box::new(log));
             Ok(())
         }

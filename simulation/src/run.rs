@@ -227,7 +227,7 @@ pub fn run_stepper(
     } else {
         TraceWriter::create(&trace_path)?
     };
-    let mut command_log = timed.then(|| CommandLog::new(scenario));
+    let mut command_log = timed.then(|| CommandLog::new(scenario.steps, scenario.control_ratio()));
     let mut lateness = LatencyHistogram::new();
     let mut acting_delay: Option<u64> = None;
     // The header (with the resolved run's digest) only for a run that keeps its binary trace.

@@ -18,7 +18,6 @@
 //! and the delay those the arrivals imply, as many rows as the run has control periods.
 
 use super::{CommandLog, MAX_ARRIVALS, Overrun, periods};
-use crate::scenario::Scenario;
 use sha2::{Digest, Sha256};
 use std::io::{BufWriter, Read, Write};
 use std::path::Path;
@@ -169,11 +168,10 @@ pub fn present(dir: &Path) -> bool {
     dir.join(COMMANDS_FILE).is_file()
 }
 
-/// Reads and checks the command log in `dir` of a real-time run of `scenario` that ran
-/// `steps_run` steps.
-pub fn read(dir: &Path, scenario: &Scenario, steps_run: u64) -> Result<CommandLog, LogError> {
-    let mut log = CommandLog::new(scenario);
-    log.truncate(steps_run);
+/// Reads and checks the command log in `dir` of a real-time run that ran `steps_run` steps,
+/// `control_ratio` plant steps a control period.
+pub fn read(dir: &Path, control_ratio: u64, steps_run: u64) -> Result<CommandLog, LogError> {
+    let mut log = CommandLog::new(steps_run, control_ratio);
     let path = dir.join(COMMANDS_FILE);
     let name = path.display().to_string();
     let text = read_text(&path)?;
@@ -364,25 +362,11 @@ fn read_overruns(path: &Path, steps: u64) -> Result<Vec<Overrun>, LogError> {
 mod tests {
     use super::*;
 
-    fn scenario() -> Scenario {
-        let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/x.toml");
-        let text = r#"
-            name = "x"
-            model = "linear_three_dof"
-            vehicle = "../vehicles/thesis.toml"
-            initial_speed = 20.0
-            duration = 0.01
-            step = 0.001
-        "#;
-        Scenario::from_toml_str(text, &file).unwrap()
-    }
-
     /// A log of 10 steps, one control period each, written and read back: the same log; each
     /// damage refused, naming the line and, where one is at fault, the column.
     #[test]
     fn a_log_reads_back_and_damage_is_refused_by_line() {
-        let s = scenario();
-        let mut log = CommandLog::new(&s);
+        let mut log = CommandLog::new(10, 1);
         assert_eq!(log.arrivals.len(), 10);
         log.arrivals[0] = Some(0);
         log.arrivals[1] = Some(3);
@@ -393,7 +377,7 @@ mod tests {
         });
         let dir = tempfile::tempdir().unwrap();
         write(dir.path(), &log).unwrap();
-        assert_eq!(read(dir.path(), &s, 10).unwrap(), log);
+        assert_eq!(read(dir.path(), 1, 10).unwrap(), log);
         let text = std::fs::read_to_string(dir.path().join(COMMANDS_FILE)).unwrap();
         assert!(text.contains("\n1,1,3,,\n2,2,3,3,1\n3,3,,,\n"), "{text}");
         for (from, to, words) in [
@@ -412,7 +396,7 @@ mod tests {
             ("\n9,9,,,\n", "\n", "9 control periods, the run has 10"),
         ] {
             std::fs::write(dir.path().join(COMMANDS_FILE), text.replacen(from, to, 1)).unwrap();
-            let e = read(dir.path(), &s, 10).unwrap_err().to_string();
+            let e = read(dir.path(), 1, 10).unwrap_err().to_string();
             assert!(e.contains(words), "{to:?}: {e}");
         }
         // Ten commands arriving in one step: within the plant's queue of 16, accepted.
@@ -427,24 +411,24 @@ mod tests {
             .map(|l| l + "\n")
             .collect();
         std::fs::write(dir.path().join(COMMANDS_FILE), crowded).unwrap();
-        let s16 = CommandLog::new(&s);
+        let s16 = CommandLog::new(10, 1);
         assert_eq!(s16.arrivals.len(), 10);
         assert!(
-            read(dir.path(), &s, 10).is_ok(),
+            read(dir.path(), 1, 10).is_ok(),
             "10 arrivals in one step fit the queue"
         );
         // A run that stopped after 4 steps logs 4 periods.
         let mut short = log.clone();
         short.truncate(4);
         write(dir.path(), &short).unwrap();
-        assert_eq!(read(dir.path(), &s, 4).unwrap(), short);
+        assert_eq!(read(dir.path(), 1, 4).unwrap(), short);
         assert!(
-            read(dir.path(), &s, 10).is_err(),
+            read(dir.path(), 1, 10).is_err(),
             "the rows must be the run's periods"
         );
         std::fs::write(dir.path().join(COMMANDS_FILE), &text).unwrap();
         std::fs::write(dir.path().join(OVERRUNS_FILE), "step,late_ns\n4,1\n4,2\n").unwrap();
-        let e = read(dir.path(), &s, 10).unwrap_err().to_string();
+        let e = read(dir.path(), 1, 10).unwrap_err().to_string();
         assert!(e.contains("overruns.csv: line 3"), "{e}");
     }
 }

@@ -26,7 +26,6 @@
 
 pub mod files;
 
-use crate::scenario::Scenario;
 use serde::{Deserialize, Serialize};
 
 /// The command acting at a step: the step of the measurement it was computed on, and its delay.
@@ -123,14 +122,15 @@ pub struct CommandLog {
 }
 
 impl CommandLog {
-    /// The empty log of a run of `scenario`: no command has arrived; room for every control
-    /// period allocated up front (observing a step allocates nothing but an overrun).
-    pub fn new(scenario: &Scenario) -> Self {
-        let ratio = scenario.control_ratio().max(1);
+    /// The empty log of a run of `steps` plant steps, `control_ratio` a control period
+    /// ([`crate::scenario::Scenario::control_ratio`]): no command has arrived; room for every
+    /// control period allocated up front (observing a step allocates nothing but an overrun).
+    pub fn new(steps: u64, control_ratio: u64) -> Self {
+        let ratio = control_ratio.max(1);
         Self {
             control_ratio: ratio,
-            steps: scenario.steps,
-            arrivals: vec![None; periods(scenario.steps, ratio) as usize],
+            steps,
+            arrivals: vec![None; periods(steps, ratio) as usize],
             overruns: Vec::new(),
         }
     }
