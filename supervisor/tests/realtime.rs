@@ -129,10 +129,11 @@ fn a_rate_the_machine_cannot_keep_counts_its_overruns_and_keeps_every_row() {
 }
 
 /// Starts a 60 s real-time run and waits until both children are up and it has stepped.
-fn start(dir: &Path) -> (std::process::Child, std::path::PathBuf, u32, u32) {
+fn start(dir: &Path, extra: &[&str]) -> (std::process::Child, std::path::PathBuf, u32, u32) {
     let s = scenario(dir, "14dof_20ms", 60.0);
     let out = dir.join("long");
-    let mut child = command(&s, &out, &["--realtime", "1"])
+    let args: Vec<&str> = ["--realtime", "1"].iter().chain(extra).copied().collect();
+    let mut child = command(&s, &out, &args)
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
@@ -155,7 +156,7 @@ fn start(dir: &Path) -> (std::process::Child, std::path::PathBuf, u32, u32) {
 #[test]
 fn ctrl_c_stops_a_real_time_run_with_its_trace_and_log() {
     let dir = tempfile::tempdir().unwrap();
-    let (child, out, _, _) = start(dir.path());
+    let (child, out, _, _) = start(dir.path(), &[]);
     signal(child.id(), "-INT");
     // 60 s of real time would run on; the stop must come at once (10 s guards a hang).
     let (o, _) = wait_exit(child, Duration::from_secs(10));
@@ -222,7 +223,7 @@ fn ctrl_c_stops_a_real_time_run_with_its_trace_and_log() {
 #[test]
 fn a_killed_controller_is_named_in_real_time_and_a_rerun_works() {
     let dir = tempfile::tempdir().unwrap();
-    let (child, out, _, controller) = start(dir.path());
+    let (child, out, _, controller) = start(dir.path(), &[]);
     signal(controller, "-KILL");
     // The plant checks its controller every 50 ms; 10 s only guards against a hang.
     let (o, _) = wait_exit(child, Duration::from_secs(10));
@@ -257,23 +258,7 @@ fn realtime_refuses_what_it_cannot_honour() {
 #[test]
 fn a_stopped_controller_is_called_hung_in_real_time() {
     let dir = tempfile::tempdir().unwrap();
-    let s = scenario(dir.path(), "14dof_20ms", 60.0);
-    let out = dir.path().join("hung");
-    let mut child = command(&s, &out, &["--realtime", "1", "--peer-timeout", "1"])
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let started = Instant::now();
-    let controller = loop {
-        if let Some(c) = child_pid(child.id(), "controller-process") {
-            break c;
-        }
-        assert!(started.elapsed() < Duration::from_secs(20), "no controller");
-        assert!(child.try_wait().unwrap().is_none(), "the run ended early");
-        std::thread::sleep(Duration::from_millis(5));
-    };
-    std::thread::sleep(Duration::from_millis(500));
+    let (child, out, _, controller) = start(dir.path(), &["--peer-timeout", "1"]);
     signal(controller, "-STOP");
     // The plant never waits for the controller, but a live one silent for the peer timeout
     // (1 s) is hung; 15 s only guards against a hang of the test.
@@ -283,6 +268,7 @@ fn a_stopped_controller_is_called_hung_in_real_time() {
     let _ = Command::new("kill")
         .arg("-CONT")
         .arg(controller.to_string())
+        .stderr(Stdio::null())
         .status();
     let err = stderr(&o);
     assert!(!o.status.success());
