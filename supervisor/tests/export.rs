@@ -194,7 +194,15 @@ fn a_run_exports_to_mcap_that_reads_back_with_its_numbers() {
 fn a_missing_or_damaged_recording_is_a_clear_error_and_leaves_no_file() {
     let dir = tempfile::tempdir().unwrap();
     let mcap = dir.path().join("out.mcap");
-    let partial = dir.path().join("out.mcap.partial");
+    // The partial file is written beside the destination under a hidden unique name.
+    let partial_left = || {
+        std::fs::read_dir(dir.path()).unwrap().any(|e| {
+            e.unwrap()
+                .file_name()
+                .to_string_lossy()
+                .ends_with(".partial")
+        })
+    };
 
     // No trace at all.
     let o = export(&dir.path().join("nothing"), &mcap, &[]);
@@ -220,7 +228,7 @@ fn a_missing_or_damaged_recording_is_a_clear_error_and_leaves_no_file() {
         "{}",
         stderr(&o)
     );
-    assert!(!mcap.exists() && !partial.exists());
+    assert!(!mcap.exists() && !partial_left());
 
     // A header that is not a trace's.
     std::fs::write(
@@ -254,10 +262,78 @@ fn a_missing_or_damaged_recording_is_a_clear_error_and_leaves_no_file() {
         "{}",
         stderr(&o)
     );
-    assert!(!mcap.exists() && !partial.exists());
+    assert!(!mcap.exists() && !partial_left());
 
     // The good trace with the damaged binary left out exports.
     let o = export(&out, &mcap, &["--rows-only"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(mcap.exists());
+}
+
+/// What the destination holds: its file type and, for a regular file, its bytes.
+fn holds(path: &Path) -> (String, Option<Vec<u8>>) {
+    let m = std::fs::symlink_metadata(path).unwrap();
+    let bytes = m
+        .file_type()
+        .is_file()
+        .then(|| std::fs::read(path).unwrap());
+    (format!("{:?}", m.file_type()), bytes)
+}
+
+#[test]
+fn export_never_writes_over_a_fifo_a_directory_an_outside_symlink_or_the_run_itself() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = scenario(dir.path(), "3dof_16ms", 0.2);
+    let out = dir.path().join("run");
+    let o = run(&file, &out, &["--in-process"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+
+    let fifo = dir.path().join("fifo");
+    let made = Command::new("mkfifo").arg(&fifo).status().unwrap();
+    assert!(made.success());
+    let folder = dir.path().join("folder.mcap");
+    std::fs::create_dir(&folder).unwrap();
+    let elsewhere = tempfile::tempdir().unwrap();
+    let victim = elsewhere.path().join("victim");
+    std::fs::write(&victim, b"keep me").unwrap();
+    let link = dir.path().join("link.mcap");
+    std::os::unix::fs::symlink(&victim, &link).unwrap();
+    let to_trace = dir.path().join("to_trace.mcap");
+    std::os::unix::fs::symlink(out.join("trace.csv"), &to_trace).unwrap();
+
+    // Each refused with its reason, and left as it was (the FIFO a FIFO, the recording intact).
+    let cases: [(&Path, &str); 6] = [
+        (&fifo, "refusing to write over a FIFO"),
+        (&folder, "refusing to write over a directory"),
+        (&link, "refusing to write through a symlink"),
+        (&out.join("trace.csv"), "which this command reads"),
+        (&out.join("trace.bin"), "which this command reads"),
+        (&to_trace, "refusing to write through a symlink"),
+    ];
+    for (path, reason) in cases {
+        let before = holds(path);
+        let o = export(&out, path, &[]);
+        assert!(!o.status.success(), "{}: exported", path.display());
+        assert!(
+            stderr(&o).contains(reason),
+            "{}: {}",
+            path.display(),
+            stderr(&o)
+        );
+        assert_eq!(holds(path), before, "{} changed", path.display());
+    }
+    assert_eq!(std::fs::read(&victim).unwrap(), b"keep me");
+    // The run still exports: its recording was not touched.
+    let o = export(&out, &dir.path().join("fine.mcap"), &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+
+    // An existing regular file is replaced, as --help says.
+    let old = dir.path().join("old.mcap");
+    std::fs::write(&old, b"old").unwrap();
+    let o = export(&out, &old, &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read(&old).unwrap(),
+        std::fs::read(dir.path().join("fine.mcap")).unwrap()
+    );
 }

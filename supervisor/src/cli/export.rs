@@ -12,7 +12,9 @@ use std::path::PathBuf;
 pub struct ExportArgs {
     /// The run's output directory (its trace.csv, and trace.bin if it kept one).
     pub out_dir: PathBuf,
-    /// Write the recording as this MCAP file.
+    /// Write the recording as this MCAP file. An existing regular file is replaced (only once the
+    /// new one is complete); a directory, device, FIFO, socket, a symlink to outside its own
+    /// folder, or the run's own trace.csv or trace.bin is refused.
     #[arg(long)]
     pub mcap: PathBuf,
     /// Only the trace's rows: leave out trace.bin's every step (the /steps channels).

@@ -20,7 +20,9 @@
 //!
 //! A message's log and publish times are its simulated time in nanoseconds (from t = 0), so a
 //! viewer's timeline is the run's time. The file is written beside its destination and renamed
-//! when complete: a failed export leaves no half file.
+//! when complete: a failed export leaves no half file. An existing regular file is replaced; a
+//! device, FIFO, directory, a symlink out of its folder or the run's own recording is refused
+//! ([`crate::tools::destination`]).
 //!
 //! # Examples
 //! ```
@@ -38,6 +40,7 @@
 //! assert_eq!(n, report.messages.values().sum::<u64>());
 //! ```
 
+use crate::tools::destination::{Destination, DestinationError};
 use mcap::records::MessageHeader;
 use mcap::{WriteOptions, Writer};
 use plant::signals::{STATE_LEN, WHEELS, idx};
@@ -119,6 +122,9 @@ pub enum ExportError {
     /// The binary trace is damaged (its message names the file and the record).
     #[error(transparent)]
     Binary(#[from] BinaryError),
+    /// The destination is refused, or the finished file could not be put in place.
+    #[error(transparent)]
+    Destination(#[from] DestinationError),
     /// The MCAP writer failed.
     #[error("{path}: cannot write the MCAP file: {source}")]
     Mcap {
@@ -495,13 +501,8 @@ struct Out {
 }
 
 impl Out {
-    fn create(path: &Path, tmp: &Path) -> Result<Self, ExportError> {
+    fn create(path: &Path, file: File) -> Result<Self, ExportError> {
         let shown = path.display().to_string();
-        let file = File::create(tmp).map_err(|source| ExportError::Io {
-            path: tmp.display().to_string(),
-            action: "create it",
-            source,
-        })?;
         let writer = WriteOptions::new()
             .compression(None)
             .profile("")
@@ -903,11 +904,10 @@ pub fn export(
     }
     let bin = out_dir.join(BINARY_FILE);
     let with_steps = !options.rows_only && bin.is_file();
-    let mut tmp = mcap.as_os_str().to_owned();
-    tmp.push(".partial");
-    let tmp = PathBuf::from(tmp);
-    let result = (|| {
-        let mut out = Out::create(mcap, &tmp)?;
+    let destination = Destination::check(mcap, &[&trace, &bin])?;
+    let (file, partial) = destination.partial()?.into_parts();
+    let (rows, steps, messages) = {
+        let mut out = Out::create(mcap, file)?;
         out.add_group("trace")?;
         if with_steps {
             out.add_group("steps")?;
@@ -919,25 +919,14 @@ pub fn export(
             None
         };
         let messages = out.finish()?;
-        Ok((rows, steps, messages))
-    })();
-    match result {
-        Ok((rows, steps, messages)) => {
-            std::fs::rename(&tmp, mcap).map_err(|source| ExportError::Io {
-                path: mcap.display().to_string(),
-                action: "move the finished file into place",
-                source,
-            })?;
-            Ok(ExportReport {
-                path: mcap.to_path_buf(),
-                rows,
-                steps,
-                messages,
-            })
-        }
-        Err(e) => {
-            let _ = std::fs::remove_file(&tmp);
-            Err(e)
-        }
-    }
+        (rows, steps, messages)
+    };
+    // On an error above, `partial` is dropped and its file removed.
+    destination.commit(partial)?;
+    Ok(ExportReport {
+        path: mcap.to_path_buf(),
+        rows,
+        steps,
+        messages,
+    })
 }

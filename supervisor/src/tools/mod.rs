@@ -14,10 +14,12 @@
 //! - [`mod@bench`]: round-trip latencies of the transports and the lock-step.
 //! - [`tui`]: the live terminal monitor (`supervisor monitor --tui`).
 //! - [`export`]: a run's recording as MCAP (`supervisor export --mcap`).
+//! - [`destination`]: where a tool may write a file the user named.
 
 pub mod bench;
 pub mod compare;
 pub mod controller_choice;
+pub mod destination;
 pub mod esc;
 pub mod export;
 pub mod plot;
