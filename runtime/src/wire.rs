@@ -31,7 +31,7 @@ use controller::{DriverRequest, Telemetry};
 use iceoryx2::prelude::ZeroCopySend;
 use plant::{Effectiveness, PlantInput, SensorMeasurement, TruthState};
 use simulation::realtime::MAX_ARRIVALS;
-use simulation::record::trace::LOOP_COLUMNS;
+use simulation::record::schema::LOOP_LEN;
 use simulation::step::{Secrets, StepRequest};
 
 /// The wire contract's version: a child of another version is refused at the handshake.
@@ -425,7 +425,7 @@ pub struct MonitorSample {
     /// The truth of the row.
     pub truth: TruthState,
     /// The closed-loop values of the row ([`simulation::record::trace::LoopRow::values`]).
-    pub row: [f64; LOOP_COLUMNS.len()],
+    pub row: [f64; LOOP_LEN],
     /// The obstacle's box, `[x_min, x_max, y_min, y_max]` \[m\] (zeros without one).
     pub obstacle: [f64; 4],
     /// Wall-clock seconds from the monitor service's creation to this row's publication (never
@@ -453,7 +453,7 @@ impl Default for MonitorSample {
             out_dir_len: 0,
             has_obstacle: 0,
             truth: TruthState::default(),
-            row: [0.0; LOOP_COLUMNS.len()],
+            row: [0.0; LOOP_LEN],
             obstacle: [0.0; 4],
             wall_time: 0.0,
             step_wall_time: 0.0,

@@ -16,7 +16,7 @@
 
 use crate::in_process::InProcess;
 use crate::record::binary::{self, BinaryError, BinaryReader, Record};
-use crate::record::trace::first_non_finite_truth;
+use crate::record::schema::first_non_finite_truth;
 use crate::run::{self, Controls, Outputs, RunError, RunReport};
 use crate::scenario::{Scenario, ScenarioError, resolved};
 use crate::schedule::Schedule;

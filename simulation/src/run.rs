@@ -38,8 +38,9 @@ use crate::in_process::InProcess;
 use crate::realtime::{CommandLog, RealtimeTiming};
 use crate::record::binary::{self, BINARY_FILE, BinaryWriter, Header, Record};
 use crate::record::latency::LatencyHistogram;
+use crate::record::schema::first_non_finite_truth;
 use crate::record::summary::{Extremes, LoopFacts, RunFacts, Summary};
-use crate::record::trace::{LoopRow, TraceWriter, first_non_finite_truth};
+use crate::record::trace::{LoopRow, TraceWriter};
 use crate::record::{
     LockError, OutputLock, RecordError, SUMMARY_FILE, TIMING_FILE, TRACE_FILE, Timing,
     remove_earlier_outputs, write_json,
@@ -346,8 +347,7 @@ pub fn run_stepper(
                 next_event,
                 controller_steps,
             );
-            let bad = first_non_finite_truth(&after)
-                .or_else(|| next_row.first_non_finite().map(|(c, v)| (c.to_string(), v)));
+            let bad = first_non_finite_truth(&after).or_else(|| next_row.first_non_finite());
             if let Some((column, value)) = bad {
                 let message = format!(
                     "step {k} (t = {t:.6} s): `{column}` = {value} is not a finite number, so the \

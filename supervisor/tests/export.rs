@@ -239,7 +239,7 @@ fn a_missing_or_damaged_recording_is_a_clear_error_and_leaves_no_file() {
     let o = export(&out, &mcap, &[]);
     assert!(!o.status.success());
     assert!(
-        stderr(&o).contains("line 1: column 3 is `z`, a trace's is `x`"),
+        stderr(&o).contains("trace.csv: line 1: missing column `x`"),
         "{}",
         stderr(&o)
     );

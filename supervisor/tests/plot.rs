@@ -2,6 +2,7 @@
 //! one polyline per series, the same bytes twice, the optional figures only when their columns
 //! say something, and errors that name the file (and the column) for bad traces.
 
+use simulation::record::reader::TraceError;
 use simulation::{run, scenario::Scenario};
 use std::path::{Path, PathBuf};
 use supervisor::tools::plot::{COLUMNS, MAX_POINTS, PlotError, Run, plot_runs};
@@ -225,7 +226,10 @@ fn a_missing_column_is_named_with_the_file() {
         dir: tmp.path().to_path_buf(),
     }];
     let err = plot_runs(&runs, &tmp.path().join("fig"), "x", None).unwrap_err();
-    assert!(matches!(err, PlotError::MissingColumn { .. }), "{err:?}");
+    assert!(
+        matches!(err, PlotError::Trace(TraceError::MissingColumn { .. })),
+        "{err:?}"
+    );
     let msg = err.to_string();
     assert!(msg.contains("side_slip"), "{msg}");
     assert!(
@@ -251,7 +255,10 @@ fn an_empty_trace_a_bad_number_and_a_missing_file_are_errors() {
 
     write_trace(tmp.path(), 0, |_, _| "0".into());
     let err = plot_runs(&run(tmp.path()), tmp.path(), "x", None).unwrap_err();
-    assert!(matches!(err, PlotError::NoRows { .. }), "{err:?}");
+    assert!(
+        matches!(err, PlotError::Trace(TraceError::NoRows { .. })),
+        "{err:?}"
+    );
     assert!(err.to_string().contains("no rows") && err.to_string().contains(&file));
 
     write_trace(tmp.path(), 3, |c, r| {
@@ -267,11 +274,11 @@ fn an_empty_trace_a_bad_number_and_a_missing_file_are_errors() {
     assert!(
         matches!(
             err,
-            PlotError::BadNumber {
+            PlotError::Trace(TraceError::BadNumber {
                 row: 2,
                 line: 3,
                 ..
-            }
+            })
         ),
         "{err:?}"
     );
@@ -283,13 +290,16 @@ fn an_empty_trace_a_bad_number_and_a_missing_file_are_errors() {
     write_trace(tmp.path(), 2, |_, _| "NaN".into());
     let err = plot_runs(&run(tmp.path()), tmp.path(), "x", None).unwrap_err();
     assert!(
-        matches!(err, PlotError::BadNumber { row: 1, .. }),
+        matches!(err, PlotError::Trace(TraceError::BadNumber { row: 1, .. })),
         "{err:?}"
     );
 
     let missing = tmp.path().join("nowhere");
     let err = plot_runs(&run(&missing), tmp.path(), "x", None).unwrap_err();
-    assert!(matches!(err, PlotError::Read { .. }), "{err:?}");
+    assert!(
+        matches!(err, PlotError::Trace(TraceError::Read { .. })),
+        "{err:?}"
+    );
     assert!(err.to_string().contains("nowhere"), "{err}");
 
     assert!(matches!(

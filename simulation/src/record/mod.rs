@@ -1,4 +1,5 @@
-//! What a run leaves behind: `trace.csv` (the truth at every recorded step, [`trace`]),
+//! What a run leaves behind: `trace.csv` (the truth at every recorded step, [`trace`]; its
+//! columns declared once in [`schema`], read back by [`reader`]),
 //! `summary.json` (the scalar results, [`summary`]), `timing.json` (wall-clock time and step
 //! latency, [`latency`]) and `trace.bin` (every step as the run loop saw it, [`binary`]).
 //!
@@ -8,6 +9,8 @@
 
 pub mod binary;
 pub mod latency;
+pub mod reader;
+pub mod schema;
 pub mod summary;
 pub mod trace;
 

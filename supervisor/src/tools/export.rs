@@ -43,12 +43,13 @@
 use crate::tools::destination::{Destination, DestinationError};
 use mcap::records::MessageHeader;
 use mcap::{WriteOptions, Writer};
-use plant::signals::{STATE_LEN, WHEELS, idx};
+use plant::signals::{WHEELS, idx};
 use plant::{Effectiveness, TruthState};
 use serde::Serialize;
 use serde_json::{Value, json};
 use simulation::record::binary::{BINARY_FILE, BinaryError, BinaryReader, Record};
-use simulation::record::trace::{LOOP_COLUMNS, LoopRow, trace_columns};
+use simulation::record::reader::{TraceError, TraceReader};
+use simulation::record::schema::{self, Channel, Mcap};
 use simulation::step::Secrets;
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -99,26 +100,10 @@ pub enum ExportError {
         #[source]
         source: std::io::Error,
     },
-    /// The trace's header is not a trace's.
-    #[error("{path}: line 1: {reason}")]
-    Header {
-        /// The trace file.
-        path: String,
-        /// What is wrong with it.
-        reason: String,
-    },
-    /// A row of the trace is damaged.
-    #[error("{path}: line {line}, column {column}: {reason}")]
-    Row {
-        /// The trace file.
-        path: String,
-        /// The row's line (1 is the header).
-        line: u64,
-        /// The column's name.
-        column: String,
-        /// What is wrong with its value.
-        reason: String,
-    },
+    /// The trace is not a trace's, or a row of it is damaged (its message names the file, the
+    /// line and the column).
+    #[error(transparent)]
+    Trace(#[from] TraceError),
     /// The binary trace is damaged (its message names the file and the record).
     #[error(transparent)]
     Binary(#[from] BinaryError),
@@ -142,11 +127,11 @@ const KINDS: [&str; 5] = ["state", "actuators", "virtual_control", "theta", "eve
 /// One field of a schema: its name, JSON type and description.
 enum Field {
     /// A number, with its unit and meaning.
-    Number(&'static str, &'static str),
+    Number(&'static str, String),
     /// A non-negative integer.
-    Integer(&'static str, &'static str),
+    Integer(&'static str, String),
     /// Four numbers, one per wheel (1 FL, 2 FR, 3 RL, 4 RR).
-    Wheels(&'static str, &'static str),
+    Wheels(&'static str, String),
     /// Text.
     Text(&'static str, &'static str),
     /// True or false.
@@ -196,133 +181,107 @@ fn object_schema(fields: &[Field]) -> Value {
     json!({"type": "object", "properties": properties, "required": required})
 }
 
-fn virtual_fields() -> Vec<Field> {
-    use Field::Number;
-    vec![
-        Number("traction_force", "F_c [N]"),
-        Number("yaw_moment", "M_z [N m]"),
-        Number("lateral_force", "F_yc [N]"),
-        Number("pitch_moment", "M_y [N m]"),
-        Number("roll_moment", "M_x [N m]"),
-    ]
+/// What an object inside a message is.
+fn object_description(object: &str) -> &'static str {
+    match object {
+        "reference" => "the driver's reference (the tracker)",
+        "demanded" => "the virtual control demanded",
+        "produced" => "the virtual control estimated as produced by the actuators",
+        _ => "",
+    }
+}
+
+/// The fields of a channel's messages, from the trace's schema: the fields every message has
+/// (t, step), then the channel's own in the schema's order, each object with its fields where
+/// its first field is (`with_reference`: the `/trace` state's reference path).
+fn table_fields(channel: Channel, with_reference: bool) -> Vec<Field> {
+    let entries = schema::truth_columns()
+        .map(|c| (c.mcap, c.per_wheel, c.described()))
+        .chain(
+            schema::LOOP
+                .iter()
+                .map(|c| (c.mcap, c.per_wheel, c.described())),
+        );
+    let (mut every, mut fields) = (Vec::new(), Vec::<Field>::new());
+    for (mcap, per_wheel, described) in entries {
+        match mcap {
+            Mcap::Every("step") => every.push(Field::Integer("step", described)),
+            Mcap::Every(name) => every.push(Field::Number(name, described)),
+            Mcap::Field(c, object, name) if c == channel => {
+                let field = if per_wheel {
+                    Field::Wheels(name, described)
+                } else {
+                    Field::Number(name, described)
+                };
+                let Some(object) = object else {
+                    fields.push(field);
+                    continue;
+                };
+                if object == "reference" && !with_reference {
+                    continue;
+                }
+                match fields.iter_mut().find(|f| f.name() == object) {
+                    Some(Field::Object(_, _, inner)) => inner.push(field),
+                    _ => fields.push(Field::Object(
+                        object,
+                        object_description(object),
+                        vec![field],
+                    )),
+                }
+            }
+            _ => {}
+        }
+    }
+    every.extend(fields);
+    every
 }
 
 /// The JSON Schema of a channel kind (`with_reference`: the `/trace` state, which has the
-/// reference path).
+/// reference path). The fields of the state, actuators, virtual control and θ come from the
+/// trace's schema ([`simulation::record::schema`]).
 pub fn schema(kind: &str, with_reference: bool) -> Value {
     use Field::*;
-    let mut fields = vec![
-        Number("t", "simulated time [s]"),
-        Integer("step", "step index k"),
-    ];
-    match kind {
-        "state" => {
+    let channel = match kind {
+        "state" => Some(Channel::State),
+        "actuators" => Some(Channel::Actuators),
+        "virtual_control" => Some(Channel::VirtualControl),
+        "theta" => Some(Channel::Theta),
+        _ => None,
+    };
+    let fields = match channel {
+        Some(c) => table_fields(c, with_reference),
+        None => {
+            let mut fields = table_fields(Channel::Theta, false);
+            fields.truncate(2); // t and step
             fields.extend([
-                Number("x", "X, position east [m]"),
-                Number("y", "Y, position north [m]"),
-                Number("yaw", "ψ, heading [rad]"),
-                Number("vx", "V_x, longitudinal speed in the body frame [m/s]"),
-                Number("vy", "V_y, lateral speed in the body frame [m/s]"),
-                Number("yaw_rate", "r [rad/s]"),
-                Number("side_slip", "β = atan2(V_y, V_x) [rad]"),
-                Number("heave", "z, body heave [m]"),
-                Number("heave_rate", "ż [m/s]"),
-                Number("pitch", "θ, pitch, positive nose down [rad]"),
-                Number("pitch_rate", "θ̇ [rad/s]"),
-                Number("roll", "φ, roll, positive lifting the left side [rad]"),
-                Number("roll_rate", "φ̇ [rad/s]"),
-                Number("ax", "a_x [m/s²]"),
-                Number("ay", "a_y [m/s²]"),
-                Number("yaw_acceleration", "ṙ [rad/s²]"),
-                Number("roll_acceleration", "φ̈ [rad/s²]"),
-                Number("pitch_acceleration", "θ̈ [rad/s²]"),
-                Wheels("wheel_speed", "ω_i, wheel spin speed [rad/s]"),
-                Wheels("fx", "tire longitudinal force [N]"),
-                Wheels("fy", "tire lateral force [N]"),
-                Wheels("fz", "tire load [N]"),
-                Wheels("slip_ratio", "longitudinal slip ratio"),
-                Wheels("slip_angle", "slip angle [rad]"),
+                Text(
+                    "kind",
+                    "`event` (an event applied) or `end` (the run's end)",
+                ),
+                Text("description", "what happened"),
             ]);
-            if with_reference {
-                fields.push(Object(
-                    "reference",
-                    "the driver's reference (the tracker)",
-                    vec![
-                        Number("x_ref", "X_ref [m]"),
-                        Number("y_ref", "Y_ref [m]"),
-                        Number("yaw_ref", "ψ_ref [rad]"),
-                        Number(
-                            "lateral_deviation",
-                            "the car's offset from the reference position, across the reference heading [m]",
-                        ),
-                    ],
-                ));
-            }
+            fields
         }
-        "actuators" => fields.extend([
-            Number(
-                "driver_steer",
-                "δ_in, the driver's front road-wheel angle [rad]",
-            ),
-            Number(
-                "driver_drive_torque",
-                "the pedal's total drive torque [N m]",
-            ),
-            Number(
-                "driver_brake_torque",
-                "the pedal's total brake torque [N m]",
-            ),
-            Wheels(
-                "alloc_steer",
-                "commanded steering: Δδ_1, Δδ_2 (front corrections), δ_3, δ_4 [rad]",
-            ),
-            Wheels("alloc_torque", "commanded drive torque T_i [N m]"),
-            Wheels(
-                "alloc_suspension",
-                "commanded active suspension force f_i [N]",
-            ),
-            Wheels("steer", "road-wheel angle that acted [rad]"),
-            Wheels("wheel_torque", "drive torque that acted [N m]"),
-            Wheels("brake_torque", "brake torque that acted [N m]"),
-            Wheels("suspension_force", "active suspension force that acted [N]"),
-        ]),
-        "virtual_control" => fields.extend([
-            Number("yaw_rate_ref", "r_ref [rad/s]"),
-            Object("demanded", "the virtual control demanded", virtual_fields()),
-            Object(
-                "produced",
-                "the virtual control estimated as produced by the actuators",
-                virtual_fields(),
-            ),
-        ]),
-        "theta" => fields.push(Number(
-            "theta_norm",
-            "‖θ‖_F of the adaptive allocation (0 for controllers without θ)",
-        )),
-        _ => fields.extend([
-            Text(
-                "kind",
-                "`event` (an event applied) or `end` (the run's end)",
-            ),
-            Text("description", "what happened"),
-        ]),
-    }
+    };
     let mut s = object_schema(&fields);
     s["$schema"] = json!("https://json-schema.org/draft/2020-12/schema");
     s["title"] = json!(format!("vdyn.{kind}"));
     if kind == "events" {
         // The event's details differ by kind: optional, not required.
         let props = &mut s["properties"];
-        props["events_applied"] =
-            Integer("events_applied", "events of the scenario applied so far").schema();
+        props["events_applied"] = Integer(
+            "events_applied",
+            "events of the scenario applied so far".into(),
+        )
+        .schema();
         props["completed"] = Flag("completed", "the run completed every step").schema();
         props["effectiveness"] = Object(
             "effectiveness",
             "the plant's actuator effectiveness from this step on (1 healthy)",
             vec![
-                Wheels("steer", "steering"),
-                Wheels("wheel_torque", "drive torque"),
-                Wheels("suspension", "active suspension"),
+                Wheels("steer", "steering".into()),
+                Wheels("wheel_torque", "drive torque".into()),
+                Wheels("suspension", "active suspension".into()),
             ],
         )
         .schema();
@@ -648,119 +607,15 @@ impl Out {
     }
 }
 
-/// A row of `trace.csv` turned back into the truth and the closed loop it was written from
-/// (the trace's column order, [`trace_columns`]).
-fn from_row(v: &[f64]) -> (TruthState, LoopRow) {
-    let mut t = TruthState {
-        time: v[0],
-        step: v[1] as u64,
-        ..TruthState::default()
-    };
-    t.state.copy_from_slice(&v[2..2 + STATE_LEN]);
-    // The derived scalars: side slip (recomputed from the state), then the accelerations.
-    let d = 2 + STATE_LEN;
-    t.tires.ax = v[d + 1];
-    t.tires.ay = v[d + 2];
-    t.tires.yaw_acceleration = v[d + 3];
-    t.tires.roll_acceleration = v[d + 4];
-    t.tires.pitch_acceleration = v[d + 5];
-    let g = d + 6;
-    let group = |i: usize| -> [f64; WHEELS] { std::array::from_fn(|w| v[g + i * WHEELS + w]) };
-    t.steer = group(0);
-    t.wheel_torque = group(1);
-    t.brake_torque = group(2);
-    t.suspension_force = group(3);
-    t.tires.fx = group(4);
-    t.tires.fy = group(5);
-    t.tires.fz = group(6);
-    t.tires.slip_ratio = group(7);
-    t.tires.slip_angle = group(8);
-    let l = g + 9 * WHEELS;
-    let values: [f64; LOOP_COLUMNS.len()] = std::array::from_fn(|i| v[l + i]);
-    (t, LoopRow::from_values(&values))
-}
-
 /// Exports the trace's rows into the `/trace` channels; returns the rows.
 fn export_rows(trace: &Path, out: &mut Out) -> Result<u64, ExportError> {
-    let path = trace.display().to_string();
-    let file = File::open(trace).map_err(|source| ExportError::Io {
-        path: path.clone(),
-        action: "open it",
-        source,
-    })?;
-    let mut reader = csv::ReaderBuilder::new()
-        .has_headers(true)
-        .from_reader(file);
-    let columns = trace_columns();
-    let header = reader.headers().map_err(|e| ExportError::Header {
-        path: path.clone(),
-        reason: e.to_string(),
-    })?;
-    if let Some((i, (got, want))) = header
-        .iter()
-        .zip(&columns)
-        .enumerate()
-        .find(|(_, (g, w))| g != w)
-    {
-        return Err(ExportError::Header {
-            path,
-            reason: format!("column {} is `{got}`, a trace's is `{want}`", i + 1),
-        });
-    }
-    if header.len() != columns.len() {
-        return Err(ExportError::Header {
-            path,
-            reason: format!(
-                "{} columns, a trace has {} (`{}` first to last)",
-                header.len(),
-                columns.len(),
-                columns.first().map_or("", |c| c.as_str()),
-            ),
-        });
-    }
-    let mut record = csv::StringRecord::new();
+    let columns = schema::column_names();
+    let mut reader = TraceReader::open(trace)?.select(&columns)?;
     let mut values = vec![0.0; columns.len()];
     let mut rows = 0;
     let mut events = 0u64;
-    loop {
-        let line = rows + 2;
-        let more = reader
-            .read_record(&mut record)
-            .map_err(|e| ExportError::Row {
-                path: path.clone(),
-                line,
-                column: "(the row)".into(),
-                reason: e.to_string(),
-            })?;
-        if !more {
-            break;
-        }
-        for (i, field) in record.iter().enumerate() {
-            let v: f64 = field.parse().map_err(|_| ExportError::Row {
-                path: path.clone(),
-                line,
-                column: columns[i].clone(),
-                reason: format!("`{field}` is not a number"),
-            })?;
-            if !v.is_finite() {
-                return Err(ExportError::Row {
-                    path: path.clone(),
-                    line,
-                    column: columns[i].clone(),
-                    reason: format!("{v} is not finite (a run records only finite numbers)"),
-                });
-            }
-            values[i] = v;
-        }
-        if record.len() != columns.len() {
-            return Err(ExportError::Row {
-                path: path.clone(),
-                line,
-                column: columns[record.len().min(columns.len() - 1)].clone(),
-                reason: format!("{} fields, the header has {}", record.len(), columns.len()),
-            });
-        }
-        let (truth, row) = from_row(&values);
+    while reader.next_row(&mut values)? {
+        let (truth, row) = schema::decode(&values);
         let l = Loop {
             driver: [
                 row.driver.front_steer,

@@ -41,6 +41,7 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use simulation::record::TRACE_FILE;
+use simulation::record::reader::{Columns, TraceError, TraceReader};
 use std::path::{Path, PathBuf};
 
 /// A run to plot: its output directory (holding `trace.csv`) and its name in the legends.
@@ -58,42 +59,10 @@ pub enum PlotError {
     /// No run was given.
     #[error("no run to plot")]
     NoRuns,
-    /// A `trace.csv` could not be opened or read (missing, unreadable, rows of unequal length).
-    #[error("{file}: cannot read the trace: {source}")]
-    Read {
-        /// The trace file.
-        file: String,
-        /// The reader's reason.
-        source: csv::Error,
-    },
-    /// A column the figures need is not in the trace's header.
-    #[error("{file}: missing column `{column}`")]
-    MissingColumn {
-        /// The trace file.
-        file: String,
-        /// The column's name.
-        column: &'static str,
-    },
-    /// A field is not a finite number.
-    #[error("{file}: bad number at row {row} (line {line}), column `{column}`: `{value}`")]
-    BadNumber {
-        /// The trace file.
-        file: String,
-        /// The data row, counted from 1 after the header.
-        row: usize,
-        /// The line in the file (the header is line 1).
-        line: u64,
-        /// The column's name.
-        column: &'static str,
-        /// The field as written.
-        value: String,
-    },
-    /// The trace has a header but no row.
-    #[error("{file}: no rows")]
-    NoRows {
-        /// The trace file.
-        file: String,
-    },
+    /// A run's `trace.csv` could not be read: missing or unreadable, rows of unequal length, a
+    /// column the figures need not in the header, a field not a finite number, no rows.
+    #[error(transparent)]
+    Trace(#[from] TraceError),
     /// The obstacle box is not finite or has a minimum above its maximum.
     #[error("bad obstacle box {0:?}: expected finite [x_min, x_max, y_min, y_max], min ≤ max")]
     BadObstacle([f64; 4]),
@@ -154,22 +123,6 @@ pub const COLUMNS: [&str; 23] = [
     "suspension_force_4",
     "theta_norm",
 ];
-
-// Indices into `COLUMNS`.
-const T: usize = 0;
-const X: usize = 1;
-const Y: usize = 2;
-const YAW_RATE: usize = 3;
-const YAW_RATE_REF: usize = 4;
-const X_REF: usize = 5;
-const Y_REF: usize = 6;
-const SIDE_SLIP: usize = 7;
-const ROLL: usize = 8;
-const PITCH: usize = 9;
-const STEER: usize = 10;
-const TORQUE: usize = 14;
-const SUSPENSION: usize = 18;
-const THETA_NORM: usize = 22;
 
 const WHEELS: [&str; 4] = [
     "wheel 1 (front left)",
@@ -242,74 +195,34 @@ pub fn plot_runs(
     Ok(written)
 }
 
-/// The columns of one trace, in `COLUMNS` order.
+/// The columns of one trace the figures read ([`COLUMNS`]).
 struct Trace {
-    cols: Vec<Vec<f64>>,
+    cols: Columns,
 }
 
 impl Trace {
     fn read(path: &Path) -> Result<Self, PlotError> {
-        let file = || path.display().to_string();
-        let read_err = |source| PlotError::Read {
-            file: file(),
-            source,
-        };
-        let mut reader = csv::ReaderBuilder::new()
-            .has_headers(true)
-            .from_path(path)
-            .map_err(read_err)?;
-        let header = reader.headers().map_err(read_err)?.clone();
-        let index = COLUMNS
-            .iter()
-            .map(|&column| {
-                header
-                    .iter()
-                    .position(|h| h == column)
-                    .ok_or(PlotError::MissingColumn {
-                        file: file(),
-                        column,
-                    })
-            })
-            .collect::<Result<Vec<_>, _>>()?;
-        let mut cols = vec![Vec::new(); COLUMNS.len()];
-        let mut record = csv::StringRecord::new();
-        let mut row = 0;
-        while reader.read_record(&mut record).map_err(read_err)? {
-            row += 1;
-            for (c, &i) in index.iter().enumerate() {
-                let field = record.get(i).unwrap_or("");
-                match field.parse::<f64>() {
-                    Ok(v) if v.is_finite() => cols[c].push(v),
-                    _ => {
-                        return Err(PlotError::BadNumber {
-                            file: file(),
-                            row,
-                            line: record.position().map_or(row as u64 + 1, |p| p.line()),
-                            column: COLUMNS[c],
-                            value: field.to_string(),
-                        });
-                    }
-                }
-            }
-        }
-        if row == 0 {
-            return Err(PlotError::NoRows { file: file() });
-        }
+        let cols = TraceReader::open(path)?.select(&COLUMNS)?.columns()?;
         Ok(Self { cols })
     }
 
-    fn col(&self, c: usize) -> &[f64] {
-        &self.cols[c]
+    fn col(&self, c: &str) -> &[f64] {
+        self.cols.get(c)
     }
 
-    fn any_nonzero(&self, cols: &[usize]) -> bool {
-        cols.iter().any(|&c| self.cols[c].iter().any(|&v| v != 0.0))
+    fn any_nonzero(&self, cols: &[String]) -> bool {
+        cols.iter().any(|c| self.col(c).iter().any(|&v| v != 0.0))
     }
 
     /// (col_a · scale_a, col_b · scale_b) pairs, decimated.
-    fn xy(&self, a: usize, b: usize, scale: f64) -> Vec<(f64, f64)> {
+    fn xy(&self, a: &str, b: &str, scale: f64) -> Vec<(f64, f64)> {
         decimate(self.col(a), self.col(b), scale)
     }
+}
+
+/// The names of a per-wheel group's four columns.
+fn wheel_columns(group: &str) -> Vec<String> {
+    (1..=4).map(|w| format!("{group}_{w}")).collect()
 }
 
 /// At most `MAX_POINTS` evenly spaced points of (x, y·scale), the first and the last included.
@@ -372,13 +285,13 @@ fn figures(
             .collect()
     };
     // One series per run of column `c` against t.
-    let over_time = |c: usize, scale: f64| -> Vec<Series> {
+    let over_time = |c: &str, scale: f64| -> Vec<Series> {
         traces
             .iter()
             .enumerate()
             .map(|(i, tr)| Series {
                 color: color(i),
-                points: tr.xy(T, c, scale),
+                points: tr.xy("t", c, scale),
             })
             .collect()
     };
@@ -389,12 +302,14 @@ fn figures(
         series,
         boxes: Vec::new(),
     };
-    let wheel_figure = |file_name, what: &str, first: usize, y_desc, scale| Figure {
+    let wheel_figure = |file_name, what: &str, group: &str, y_desc, scale| Figure {
         file_name,
         title: format!("{title}: {what}"),
         grid: (2, 2),
-        panels: (0..4)
-            .map(|w| time_panel(Some(WHEELS[w].into()), y_desc, over_time(first + w, scale)))
+        panels: wheel_columns(group)
+            .iter()
+            .enumerate()
+            .map(|(w, c)| time_panel(Some(WHEELS[w].into()), y_desc, over_time(c, scale)))
             .collect(),
         legend: runs_legend(),
     };
@@ -403,10 +318,10 @@ fn figures(
 
     let mut out = Vec::new();
 
-    let mut series = over_time(YAW_RATE, 1.0);
+    let mut series = over_time("yaw_rate", 1.0);
     series.push(Series {
         color: REFERENCE,
-        points: first.xy(T, YAW_RATE_REF, 1.0),
+        points: first.xy("t", "yaw_rate_ref", 1.0),
     });
     let mut legend = runs_legend();
     legend.push((
@@ -426,12 +341,12 @@ fn figures(
         .enumerate()
         .map(|(i, tr)| Series {
             color: color(i),
-            points: tr.xy(X, Y, 1.0),
+            points: tr.xy("x", "y", 1.0),
         })
         .collect();
     series.push(Series {
         color: REFERENCE,
-        points: first.xy(X_REF, Y_REF, 1.0),
+        points: first.xy("x_ref", "y_ref", 1.0),
     });
     let mut legend = runs_legend();
     legend.push((
@@ -462,7 +377,7 @@ fn figures(
         panels: vec![time_panel(
             None,
             "side slip β [deg]",
-            over_time(SIDE_SLIP, deg),
+            over_time("side_slip", deg),
         )],
         legend: runs_legend(),
     });
@@ -470,30 +385,33 @@ fn figures(
     out.push(wheel_figure(
         "steering.svg",
         "road-wheel angles",
-        STEER,
+        "steer",
         "steer δ [deg]",
         deg,
     ));
     out.push(wheel_figure(
         "torque.svg",
         "wheel drive torques",
-        TORQUE,
+        "torque",
         "torque T [N m]",
         1.0,
     ));
 
-    let suspension: Vec<usize> = (SUSPENSION..SUSPENSION + 4).collect();
+    let suspension = wheel_columns("suspension_force");
     if traces.iter().any(|tr| tr.any_nonzero(&suspension)) {
         out.push(wheel_figure(
             "suspension.svg",
             "active suspension forces",
-            SUSPENSION,
+            "suspension_force",
             "force [N]",
             1.0,
         ));
     }
 
-    if traces.iter().any(|tr| tr.any_nonzero(&[ROLL, PITCH])) {
+    if traces
+        .iter()
+        .any(|tr| tr.any_nonzero(&["roll".into(), "pitch".into()]))
+    {
         out.push(Figure {
             file_name: "roll_pitch.svg",
             title: format!("{title}: roll and pitch"),
@@ -502,12 +420,12 @@ fn figures(
                 time_panel(
                     Some("roll (> 0 lifts the left side)".into()),
                     "roll φ [deg]",
-                    over_time(ROLL, deg),
+                    over_time("roll", deg),
                 ),
                 time_panel(
                     Some("pitch (> 0 nose down)".into()),
                     "pitch θ [deg]",
-                    over_time(PITCH, deg),
+                    over_time("pitch", deg),
                 ),
             ],
             legend: runs_legend(),
@@ -516,7 +434,7 @@ fn figures(
 
     // Only the runs that report a θ (the others write zeros); colours stay those of the runs.
     let with_theta: Vec<usize> = (0..traces.len())
-        .filter(|&i| traces[i].any_nonzero(&[THETA_NORM]))
+        .filter(|&i| traces[i].any_nonzero(&["theta_norm".into()]))
         .collect();
     if !with_theta.is_empty() {
         out.push(Figure {
@@ -530,7 +448,7 @@ fn figures(
                     .iter()
                     .map(|&i| Series {
                         color: color(i),
-                        points: traces[i].xy(T, THETA_NORM, 1.0),
+                        points: traces[i].xy("t", "theta_norm", 1.0),
                     })
                     .collect(),
             )],

@@ -36,9 +36,9 @@ pub fn draw(run_dir: &Path, out_dir: &Path, title: &str) -> Result<Option<PathBu
         source,
     })?;
     let file = out_dir.join(FILE);
-    let svg = render(&p, &m, title).map_err(|reason| EscError::Trace {
+    let svg = render(&p, &m, title).map_err(|reason| EscError::Draw {
         file: file.display().to_string(),
-        reason: format!("cannot draw the figure: {reason}"),
+        reason,
     })?;
     std::fs::write(&file, svg).map_err(|source| EscError::Write {
         path: file.display().to_string(),

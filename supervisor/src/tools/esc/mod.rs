@@ -33,6 +33,7 @@ use crate::tools::controller_choice::ControllerChoice;
 use crate::tools::runner::Runner;
 use plant::{ModelKind, VehicleParams};
 use simulation::record::TRACE_FILE;
+use simulation::record::reader::{TraceError, TraceReader};
 use simulation::scenario::{Scenario, ScenarioError};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -65,12 +66,15 @@ pub enum EscError {
         /// The operating system's reason.
         source: std::io::Error,
     },
-    /// A run's trace could not be read.
-    #[error("{file}: {reason}")]
-    Trace {
-        /// The trace file.
+    /// A run's trace could not be read (the reader's message names the file, line and column).
+    #[error(transparent)]
+    Trace(#[from] TraceError),
+    /// The figure of a run could not be drawn.
+    #[error("{file}: cannot draw the figure: {reason}")]
+    Draw {
+        /// The figure's file.
         file: String,
-        /// What is wrong with it.
+        /// The drawing's reason.
         reason: String,
     },
     /// The slowly increasing steer found no A.
@@ -413,53 +417,19 @@ impl TraceSignals {
 impl TraceSignals {
     /// Reads `trace.csv` of the run in `dir`.
     pub fn read(dir: &Path) -> Result<Self, EscError> {
-        let path = dir.join(TRACE_FILE);
-        let file = path.display().to_string();
-        let err = |reason: String| EscError::Trace {
-            file: file.clone(),
-            reason,
-        };
-        let mut reader = csv::Reader::from_path(&path).map_err(|e| err(e.to_string()))?;
-        let header = reader.headers().map_err(|e| err(e.to_string()))?.clone();
-        const NAMES: [&str; 9] = [
-            "t",
-            "driver_steering_wheel",
-            "yaw_rate",
-            "ay",
-            "side_slip",
-            "vx",
-            "x",
-            "y",
-            "yaw",
-        ];
-        let index = NAMES
-            .iter()
-            .map(|n| {
-                header
-                    .iter()
-                    .position(|h| h == *n)
-                    .ok_or_else(|| err(format!("missing column `{n}`")))
-            })
-            .collect::<Result<Vec<_>, _>>()?;
-        let mut cols: [Vec<f64>; 9] = Default::default();
-        for (row, record) in reader.records().enumerate() {
-            let record = record.map_err(|e| err(e.to_string()))?;
-            for (c, &i) in index.iter().enumerate() {
-                let field = record.get(i).unwrap_or("");
-                let v: f64 = field
-                    .parse()
-                    .ok()
-                    .filter(|v: &f64| v.is_finite())
-                    .ok_or_else(|| {
-                        err(format!(
-                            "row {}, column `{}`: `{field}` is not a finite number",
-                            row + 1,
-                            NAMES[c]
-                        ))
-                    })?;
-                cols[c].push(v);
-            }
-        }
+        let mut c = TraceReader::open(&dir.join(TRACE_FILE))?
+            .select(&[
+                "t",
+                "driver_steering_wheel",
+                "yaw_rate",
+                "ay",
+                "side_slip",
+                "vx",
+                "x",
+                "y",
+                "yaw",
+            ])?
+            .columns()?;
         let [
             t,
             steering_wheel,
@@ -470,7 +440,18 @@ impl TraceSignals {
             x,
             y,
             heading,
-        ] = cols;
+        ] = [
+            "t",
+            "driver_steering_wheel",
+            "yaw_rate",
+            "ay",
+            "side_slip",
+            "vx",
+            "x",
+            "y",
+            "yaw",
+        ]
+        .map(|n| c.take(n));
         Ok(Self {
             signals: criteria::Signals {
                 t,
