@@ -369,3 +369,19 @@ fn a_program_that_cannot_start_is_named() {
     assert_eq!(e.source.kind(), std::io::ErrorKind::NotFound);
     assert!(e.to_string().contains("/nonexistent/vdyn"));
 }
+
+/// A fact of iceoryx2 0.10 the runtime must reckon with: what a publisher sent and a subscriber
+/// had not yet taken is gone once the publisher is dropped (a clean exit drops it). So a
+/// peer's last sample (the plant's stop to its controller, an `Aborted` record) is not certain
+/// to be read after the peer left; should iceoryx2 keep them one day, this test says so.
+#[test]
+fn a_departed_publisher_s_untaken_samples_are_lost() {
+    let p = prefix("lost");
+    let me = node("vdyn-test-watcher");
+    let hello: Receiver<Hello> = Receiver::open(&me, &p, services::HELLO).expect("receiver");
+    let n = node("vdyn-test-peer");
+    let s: Sender<Hello> = Sender::open(&n, &p, services::HELLO).expect("sender");
+    s.send(Hello::default()).expect("send");
+    drop(s);
+    assert!(hello.try_receive().expect("receive").is_none());
+}

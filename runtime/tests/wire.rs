@@ -190,9 +190,11 @@ fn an_untimed_record_has_no_timing_and_no_acting_command() {
 
 #[test]
 fn a_record_claiming_more_arrivals_than_it_holds_is_clamped() {
-    let mut record = RecordSample::default();
-    record.timed = 1;
-    record.arrived_count = u32::MAX;
+    let record = RecordSample {
+        timed: 1,
+        arrived_count: u32::MAX,
+        ..RecordSample::default()
+    };
     let timing = record.timing().expect("timed");
     assert_eq!(timing.arrived.count, MAX_ARRIVALS as u32);
     assert_eq!(timing.arrived.periods().count(), MAX_ARRIVALS);
@@ -368,9 +370,10 @@ fn run_prefixes_are_unique() {
 #[test]
 fn the_streams_that_must_not_lose_samples_are_lossless() {
     use runtime::services::{COMMAND, GRANT, HELLO, MEASUREMENT, RECORD, RECORD_QUEUE};
-    assert!(RECORD.lossless && RECORD.queue == RECORD_QUEUE);
-    assert!(COMMAND.lossless && COMMAND.queue == MAX_ARRIVALS);
-    assert!(!GRANT.lossless && !HELLO.lossless && !MEASUREMENT.lossless);
+    assert_eq!((RECORD.lossless, RECORD.queue), (true, RECORD_QUEUE));
+    assert_eq!((COMMAND.lossless, COMMAND.queue), (true, MAX_ARRIVALS));
+    let lossy = [GRANT.lossless, HELLO.lossless, MEASUREMENT.lossless];
+    assert_eq!(lossy, [false; 3]);
     let mut names = [
         RECORD.name,
         COMMAND.name,
