@@ -113,6 +113,22 @@ fn a_live_peer_passes_and_a_dropped_one_has_exited() {
     }
 }
 
+/// A node in an iceoryx2 world of its own (its own file prefix): other tests' nodes, which clean
+/// up dead nodes when they are created, cannot remove a dead node this test is looking at (it
+/// would then read as exited rather than dead).
+fn isolated_node(name: &str, world: u32) -> iceoryx2::node::Node<runtime::channel::Svc> {
+    use iceoryx2::prelude::*;
+    let mut config = iceoryx2::config::Config::default();
+    config.global.prefix =
+        FileName::new(format!("vdyn_killed_{world}_").as_bytes()).expect("a prefix");
+    NodeBuilder::new()
+        .name(&NodeName::new(name).expect("a name"))
+        .config(&config)
+        .signal_handling_mode(SignalHandlingMode::Disabled)
+        .create::<runtime::channel::Svc>()
+        .expect("a node")
+}
+
 /// The helper process of [`a_sigkilled_peer_is_dead`]: run by it (not by the test runner) with
 /// the prefix in `VDYN_RUNTIME_TEST_PREFIX`; it opens a publisher there and sleeps until killed.
 #[test]
@@ -121,7 +137,11 @@ fn helper_publisher_until_killed() {
     let Ok(p) = std::env::var("VDYN_RUNTIME_TEST_PREFIX") else {
         panic!("run by a_sigkilled_peer_is_dead only");
     };
-    let n = node("vdyn-test-helper");
+    let Ok(pid) = std::env::var("VDYN_RUNTIME_TEST_PARENT") else {
+        panic!("run by a_sigkilled_peer_is_dead only");
+    };
+    // The parent's isolated world.
+    let n = isolated_node("vdyn-test-helper", pid.parse().expect("a pid"));
     let _sender: Sender<Hello> = Sender::open(&n, &p, services::HELLO).expect("sender");
     std::thread::sleep(HANG);
 }
@@ -129,7 +149,7 @@ fn helper_publisher_until_killed() {
 #[test]
 fn a_sigkilled_peer_is_dead() {
     let p = prefix("killed");
-    let me = node("vdyn-test-watcher");
+    let me = isolated_node("vdyn-test-watcher", std::process::id());
     let hello: Receiver<Hello> = Receiver::open(&me, &p, services::HELLO).expect("receiver");
     let exe = std::env::current_exe().expect("this test binary");
     let mut child = std::process::Command::new(exe)
@@ -140,6 +160,7 @@ fn a_sigkilled_peer_is_dead() {
             "--nocapture",
         ])
         .env("VDYN_RUNTIME_TEST_PREFIX", &p)
+        .env("VDYN_RUNTIME_TEST_PARENT", std::process::id().to_string())
         .stdout(std::process::Stdio::null())
         .spawn()
         .expect("the helper");
