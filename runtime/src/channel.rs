@@ -70,11 +70,18 @@ impl WaitStrategy {
     }
 }
 
-/// A `--wait` value that names no strategy.
+impl std::fmt::Display for WaitStrategy {
+    /// [`Self::name`].
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.name())
+    }
+}
+
+/// A `--wait` value that names no strategy (the command line names the option and the value).
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error(
-    "--wait must be block, spin, spin-then-block[:<microseconds>] or \
-     yield-then-block[:<microseconds>], got \"{0}\""
+    "not a wait strategy: block, spin, spin-then-block[:<microseconds>] or \
+     yield-then-block[:<microseconds>]"
 )]
 pub struct UnknownWaitStrategy(pub String);
 

@@ -52,10 +52,31 @@ pub struct MultiOptions {
     pub realtime: Option<f64>,
 }
 
+impl Default for MultiOptions {
+    /// The lock-step of this executable's children in the pair layout, waiting by
+    /// [`DEFAULT_WAIT`] and calling a peer hung after [`DEFAULT_PEER_TIMEOUT`]: the one set of
+    /// defaults every command starts from.
+    fn default() -> Self {
+        Self {
+            wait: DEFAULT_WAIT,
+            timeout: DEFAULT_PEER_TIMEOUT,
+            // `current_exe` reads this link (Linux): should it be unreadable, starting the
+            // children fails naming it, and says why.
+            program: std::env::current_exe().unwrap_or_else(|_| PathBuf::from("/proc/self/exe")),
+            layout: Layout::default(),
+            realtime: None,
+        }
+    }
+}
+
 /// How the processes wait for each other unless told otherwise: the plant and the controller
 /// hand the pair's core to each other by yielding it, and block after 200 µs without an answer
 /// (a pause, a long step), so that nothing spins for long (docs/lockstep.md has the figures).
 pub const DEFAULT_WAIT: WaitStrategy = WaitStrategy::YieldThenBlock(Duration::from_micros(200));
+
+/// How long a live peer may take to answer before it is called hung, unless told otherwise: far
+/// beyond any step or hand-off here, short enough that a hung run is reported while one waits.
+pub const DEFAULT_PEER_TIMEOUT: Duration = Duration::from_secs(10);
 
 /// Where the three processes of a run run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -86,6 +107,13 @@ impl Layout {
             Self::Free => "free",
             Self::Pair => "pair",
         }
+    }
+}
+
+impl std::fmt::Display for Layout {
+    /// [`Self::name`].
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
     }
 }
 

@@ -515,7 +515,10 @@ fn the_controller_option_overrides_the_scenario_and_is_checked() {
         "pid",
     ]);
     let err = assert_clean_failure(&o);
-    assert!(err.contains("--controller") && err.contains("pid"), "{err}");
+    assert!(
+        err.contains("invalid value 'pid' for '--controller <CONTROLLER>'"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -632,7 +635,10 @@ fn sensitivity_runs_each_study_and_refuses_bad_settings() {
             "mass factor must be a positive",
         ),
         (vec!["--delays", "0.0003"], "delay.sensor"),
-        (vec!["--controllers", "pid"], "got \"pid\""),
+        (
+            vec!["--controllers", "pid"],
+            "invalid value 'pid' for '--controllers <CONTROLLERS>'",
+        ),
     ] {
         let mut all = vec![
             "sensitivity",

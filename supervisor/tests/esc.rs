@@ -351,21 +351,39 @@ fn walk(dir: &Path) -> Vec<PathBuf> {
 fn bad_options_name_the_option() {
     let dir = tempfile::tempdir().unwrap();
     let vehicle = root().join("vehicles/c3_fourteen_dof.toml");
+    // A value that names nothing is clap's to refuse, naming the option and the value.
     for (extra, needle) in [
         (
             vec!["--controller", "adaptive", "--cases", "wet"],
-            "--cases",
+            "invalid value 'wet' for '--cases <CASES>'",
         ),
         (
             vec!["--controller", "adaptive", "--directions", "up"],
-            "--directions",
+            "invalid value 'up' for '--directions <DIRECTIONS>'",
         ),
-        (vec!["--controller", "adaptive", "--k=-1"], "--k"),
         (
             vec!["--controller", "adaptive", "--model", "bicycle"],
-            "--model",
+            "invalid value 'bicycle' for '--model <MODEL>'",
         ),
-        (vec!["--controller", "fuzzy"], "fuzzy"),
+        (
+            vec!["--controller", "fuzzy"],
+            "invalid value 'fuzzy' for '--controller <CONTROLLER>'",
+        ),
+    ] {
+        let mut args = vec![
+            "supervisor",
+            "esc",
+            "--vehicle",
+            vehicle.to_str().unwrap(),
+            "--out",
+            dir.path().to_str().unwrap(),
+        ];
+        args.extend(extra);
+        let err = Cli::try_parse_from(args).unwrap_err();
+        assert!(err.to_string().contains(needle), "{err}");
+    }
+    for (extra, needle) in [
+        (vec!["--controller", "adaptive", "--k=-1"], "--k"),
         // Runs at once must not share a folder.
         (vec!["--controller", "adaptive,none,adaptive"], "twice"),
         (

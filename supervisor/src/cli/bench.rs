@@ -5,9 +5,10 @@
 use super::controls;
 use super::error::CliError;
 use super::options::seconds;
-use super::options::wait_strategy;
 use crate::tools::bench::{self, BenchError, BenchOptions};
 use clap::Args;
+use runtime::channel::WaitStrategy;
+use runtime::supervisor::DEFAULT_PEER_TIMEOUT;
 use simulation::scenario::Scenario;
 use std::io::Write;
 use std::path::PathBuf;
@@ -42,7 +43,7 @@ pub struct BenchArgs {
     #[arg(long)]
     pub json: bool,
     /// Seconds to wait for an answer from a live process before calling it hung.
-    #[arg(long, default_value_t = 10.0)]
+    #[arg(long, default_value_t = DEFAULT_PEER_TIMEOUT.as_secs_f64())]
     pub peer_timeout: f64,
 }
 
@@ -56,8 +57,8 @@ pub struct BenchEchoArgs {
     #[arg(long)]
     pub socket: Option<PathBuf>,
     /// The wait strategy (iceoryx2).
-    #[arg(long, default_value = "block")]
-    pub wait: String,
+    #[arg(long, default_value_t = WaitStrategy::Block)]
+    pub wait: WaitStrategy,
 }
 
 /// `supervisor bench`: measures, prints the tables (or the JSON with `--json`), writes the JSON
@@ -125,7 +126,7 @@ pub fn bench_echo(args: BenchEchoArgs) -> Result<(), CliError> {
         (_, Some(path)) => bench::EchoOptions::Socket(path),
         (Some(prefix), None) => bench::EchoOptions::Iceoryx2 {
             prefix,
-            wait: wait_strategy(&args.wait)?,
+            wait: args.wait,
         },
         (None, None) => return Err(CliError::Option("--prefix or --socket is required".into())),
     };

@@ -4,8 +4,8 @@
 
 use super::controls;
 use super::error::CliError;
-use super::options::wait_strategy;
 use clap::Args;
+use runtime::channel::WaitStrategy;
 use runtime::child_side::{ChildOptions, exit_code};
 use runtime::wire::Role;
 use std::time::Duration;
@@ -19,9 +19,9 @@ pub struct ChildArgs {
     /// The run's service prefix.
     #[arg(long)]
     pub prefix: String,
-    /// The wait strategy.
-    #[arg(long, default_value = "block")]
-    pub wait: String,
+    /// The wait strategy (a bad one is refused, not defaulted: the supervisor never sends one).
+    #[arg(long, default_value_t = WaitStrategy::Block)]
+    pub wait: WaitStrategy,
     /// Peer timeout [ms].
     #[arg(long, default_value_t = 10_000)]
     pub timeout_ms: u64,
@@ -35,8 +35,7 @@ pub fn child(args: ChildArgs, role: Role) -> Result<(), CliError> {
     controls::ignore_ctrl_c();
     let o = ChildOptions {
         prefix: args.prefix,
-        // A bad --wait is refused, not defaulted: the supervisor never sends one.
-        wait: wait_strategy(&args.wait)?,
+        wait: args.wait,
         timeout: Duration::from_millis(args.timeout_ms),
         realtime: args.realtime,
     };

@@ -1,7 +1,6 @@
 //! The one error of the command line, whose message is all the user needs.
 
 use plant::ParamsError;
-use runtime::channel::UnknownWaitStrategy;
 use simulation::run::RunError;
 use simulation::scenario::ScenarioError;
 
@@ -17,9 +16,6 @@ pub enum CliError {
     /// A command-line value is not usable.
     #[error("{0}")]
     Option(String),
-    /// A `--wait` value names no wait strategy.
-    #[error(transparent)]
-    Wait(#[from] UnknownWaitStrategy),
     /// Standard output could not be written.
     #[error("cannot write to standard output: {0}")]
     Stdout(std::io::Error),

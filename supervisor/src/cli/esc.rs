@@ -2,8 +2,9 @@
 //! ([`crate::tools::esc`]).
 
 use super::error::CliError;
-use super::options::controller_choice;
+use super::options::choice;
 use super::studies::{JobsArgs, ProcessArgs, runner};
+use crate::tools::controller_choice::ControllerChoice;
 use crate::tools::esc::{self, Case, Direction, Setup, series};
 use clap::Args;
 use controller::ControllerKind;
@@ -20,32 +21,27 @@ pub struct EscArgs {
     /// The plant's vehicle file.
     #[arg(long)]
     pub vehicle: PathBuf,
-    /// Controllers, comma-separated (adaptive, adaptive_delay_aware: the adaptive law told
-    /// --loop-delay, adaptive_frozen, wls, baseline, baseline_fixed, none).
-    #[arg(long, value_delimiter = ',', required = true)]
-    pub controller: Vec<String>,
+    /// Controllers, comma-separated (adaptive_delay_aware: the adaptive law told
+    /// --loop-delay).
+    #[arg(long, value_enum, value_delimiter = ',', required = true)]
+    pub controller: Vec<ControllerChoice>,
     /// Output directory: esc.md, esc.csv, characterisation.csv, figures/, and every run under
     /// runs/<controller>/.
     #[arg(long)]
     pub out: PathBuf,
-    /// The plant model (fourteen_dof, three_dof, linear_three_dof, linear_fourteen_dof).
-    #[arg(long, default_value = "fourteen_dof")]
-    pub model: String,
+    /// The plant model.
+    #[arg(long, value_parser = choice::<ModelKind>(), default_value = ModelKind::FourteenDof.name())]
+    pub model: ModelKind,
     /// The controller file [default: the bundled one of the model's chapter,
     /// controllers/fourteen_dof.toml or controllers/three_dof.toml].
     #[arg(long)]
     pub controller_file: Option<PathBuf>,
-    /// Cases, comma-separated: regulation (the standard's), fault (rear-right traction and
-    /// steering at 10 %), low_grip (grip at 50 %).
-    #[arg(
-        long,
-        value_delimiter = ',',
-        default_value = "regulation,fault,low_grip"
-    )]
-    pub cases: Vec<String>,
-    /// First-steer directions, comma-separated (left: counterclockwise, right: clockwise).
-    #[arg(long, value_delimiter = ',', default_value = "left,right")]
-    pub directions: Vec<String>,
+    /// Cases, comma-separated: the regulation's and beyond it.
+    #[arg(long, value_enum, value_delimiter = ',', default_values_t = Case::ALL)]
+    pub cases: Vec<Case>,
+    /// First-steer directions, comma-separated.
+    #[arg(long, value_enum, value_delimiter = ',', default_values_t = Direction::BOTH)]
+    pub directions: Vec<Direction>,
     /// Only these amplitudes, in A, comma-separated [default: the regulation's, 1.5A in steps
     /// of 0.5A to the larger of 6.5A and 270°].
     #[arg(long, value_delimiter = ',')]
@@ -72,29 +68,14 @@ pub struct EscArgs {
     pub jobs: JobsArgs,
 }
 
-fn model(name: &str) -> Result<ModelKind, CliError> {
-    [
-        ModelKind::FourteenDof,
-        ModelKind::ThreeDof,
-        ModelKind::LinearThreeDof,
-        ModelKind::LinearFourteenDof,
-    ]
-    .into_iter()
-    .find(|m| m.name() == name)
-    .ok_or_else(|| {
-        CliError::Option(format!(
-            "--model: unknown model `{name}` (fourteen_dof, three_dof, linear_three_dof, \
-             linear_fourteen_dof)"
-        ))
-    })
-}
-
-/// Refuses a value of `option` given twice (for --k, two amplitudes of the same folder).
-fn twice(option: &str, values: &[String]) -> Result<(), CliError> {
-    for (i, v) in values.iter().enumerate() {
-        if values[..i].contains(v) {
+/// Refuses a value of `option` given twice, by the name of its folder (for --k, two amplitudes
+/// of the same folder).
+fn twice<S: AsRef<str>>(option: &str, names: &[S]) -> Result<(), CliError> {
+    for (i, v) in names.iter().enumerate() {
+        if names[..i].iter().any(|w| w.as_ref() == v.as_ref()) {
             return Err(CliError::Option(format!(
-                "{option}: {v} is named twice (the two would run into the same folder)"
+                "{option}: {} is named twice (the two would run into the same folder)",
+                v.as_ref()
             )));
         }
     }
@@ -103,33 +84,11 @@ fn twice(option: &str, values: &[String]) -> Result<(), CliError> {
 
 /// `supervisor esc`.
 pub fn esc(args: EscArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
-    let model = model(&args.model)?;
+    let model = args.model;
     let controller_file = args
         .controller_file
         .clone()
         .unwrap_or_else(|| esc::bundled_controller_file(model));
-    let cases = args
-        .cases
-        .iter()
-        .map(|c| {
-            Case::from_name(c).ok_or_else(|| {
-                CliError::Option(format!(
-                    "--cases: unknown case `{c}` (regulation, fault, low_grip)"
-                ))
-            })
-        })
-        .collect::<Result<Vec<_>, _>>()?;
-    let directions = args
-        .directions
-        .iter()
-        .map(|d| {
-            Direction::from_name(d).ok_or_else(|| {
-                CliError::Option(format!(
-                    "--directions: unknown direction `{d}` (left, right)"
-                ))
-            })
-        })
-        .collect::<Result<Vec<_>, _>>()?;
     if let Some(k) = args.k.iter().find(|k| !(k.is_finite() && **k > 0.0)) {
         return Err(CliError::Option(format!(
             "--k: an amplitude in A must be a positive number, got {k}"
@@ -137,8 +96,11 @@ pub fn esc(args: EscArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
     }
     // A run's folder is named by its case, direction and k (to two decimals), and runs at once
     // must not share one.
-    twice("--cases", &args.cases)?;
-    twice("--directions", &args.directions)?;
+    twice("--cases", &args.cases.iter().map(|c| c.name()).collect::<Vec<_>>())?;
+    twice(
+        "--directions",
+        &args.directions.iter().map(|d| d.name()).collect::<Vec<_>>(),
+    )?;
     twice(
         "--k",
         &args
@@ -148,8 +110,8 @@ pub fn esc(args: EscArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
             .collect::<Vec<_>>(),
     )?;
     let options = series::Options {
-        cases,
-        directions,
+        cases: args.cases.clone(),
+        directions: args.directions.clone(),
         k: (!args.k.is_empty()).then(|| args.k.clone()),
         keep_traces: args.keep_traces,
     };
@@ -162,8 +124,8 @@ pub fn esc(args: EscArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
         )));
     }
     let mut setups: Vec<Setup> = Vec::new();
-    for name in &args.controller {
-        let choice = controller_choice(name)?;
+    for &choice in &args.controller {
+        let name = choice.name();
         // Each controller's runs go to its own folder, and runs at once must not share one.
         if setups.iter().any(|s| s.controller == choice) {
             return Err(CliError::Option(format!(

@@ -2,9 +2,11 @@
 //! ([`crate::tools::realtime_study`]).
 
 use super::error::CliError;
+use super::options::choice;
 use crate::tools::controller_choice::ControllerChoice;
 use crate::tools::realtime_study::{Load, Plan, study};
 use clap::Args;
+use controller::ControllerKind;
 use runtime::supervisor::Layout;
 use std::io::Write;
 use std::path::PathBuf;
@@ -20,46 +22,49 @@ pub struct RealtimeStudyArgs {
     /// Output directory: a folder per run, realtime_study.md and realtime_study.csv.
     #[arg(long)]
     pub out: PathBuf,
-    /// Controllers, comma-separated (adaptive, adaptive_delay_aware, adaptive_frozen, wls,
-    /// baseline, baseline_fixed, none).
+    /// Controllers, comma-separated (adaptive_delay_aware: the adaptive law told the delay
+    /// measured).
     #[arg(
         long,
+        value_enum,
         value_delimiter = ',',
-        default_value = "adaptive,adaptive_delay_aware,adaptive_frozen,wls,baseline"
+        default_values_t = default_controllers()
     )]
-    pub controllers: Vec<String>,
+    pub controllers: Vec<ControllerChoice>,
     /// Rates (simulated seconds per wall second), comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "1,10,50")]
     pub rates: Vec<f64>,
-    /// Loads, comma-separated: idle, hog (a busy thread on every core), monitor (a monitor
-    /// attached).
-    #[arg(long, value_delimiter = ',', default_value = "idle,hog,monitor")]
-    pub loads: Vec<String>,
+    /// Loads, comma-separated.
+    #[arg(long, value_enum, value_delimiter = ',', default_values_t = Load::ALL)]
+    pub loads: Vec<Load>,
     /// Layouts, comma-separated: pair (plant and controller pinned to one core), free.
-    #[arg(long, value_delimiter = ',', default_value = "pair,free")]
-    pub layouts: Vec<String>,
+    #[arg(
+        long,
+        value_delimiter = ',',
+        value_parser = choice::<Layout>(),
+        default_values_t = [Layout::Pair, Layout::Free]
+    )]
+    pub layouts: Vec<Layout>,
+}
+
+/// The controllers the study runs unless told: the adaptive law, told the delay and not, its
+/// comparators and the baseline.
+fn default_controllers() -> [ControllerChoice; 5] {
+    let delay_aware = ControllerChoice {
+        kind: ControllerKind::Adaptive,
+        delay_aware: true,
+    };
+    [
+        ControllerKind::Adaptive.into(),
+        delay_aware,
+        ControllerKind::AdaptiveFrozen.into(),
+        ControllerKind::Wls.into(),
+        ControllerKind::Baseline.into(),
+    ]
 }
 
 /// Runs the study and prints its table.
 pub fn realtime_study(args: RealtimeStudyArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
-    let bad = |what: &str, v: &str| {
-        CliError::Option(format!("--{what}: {v:?} is not one of its choices"))
-    };
-    let controllers = args
-        .controllers
-        .iter()
-        .map(|c| ControllerChoice::parse(c).ok_or_else(|| bad("controllers", c)))
-        .collect::<Result<Vec<_>, _>>()?;
-    let loads = args
-        .loads
-        .iter()
-        .map(|l| Load::parse(l).ok_or_else(|| bad("loads", l)))
-        .collect::<Result<Vec<_>, _>>()?;
-    let layouts = args
-        .layouts
-        .iter()
-        .map(|l| Layout::parse(l).ok_or_else(|| bad("layouts", l)))
-        .collect::<Result<Vec<_>, _>>()?;
     for &r in &args.rates {
         if !(r.is_finite() && (1e-3..=1e6).contains(&r)) {
             return Err(CliError::Option(format!(
@@ -85,10 +90,10 @@ pub fn realtime_study(args: RealtimeStudyArgs, stdout: &mut dyn Write) -> Result
     };
     let plan = Plan {
         scenarios,
-        controllers,
+        controllers: args.controllers,
         rates: args.rates,
-        loads,
-        layouts,
+        loads: args.loads,
+        layouts: args.layouts,
         program: std::env::current_exe().map_err(CliError::Stdout)?,
         out: args.out,
     };

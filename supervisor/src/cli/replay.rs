@@ -3,7 +3,7 @@
 
 use super::error::CliError;
 use clap::Args;
-use runtime::supervisor::{DEFAULT_WAIT, Layout, MultiOptions, run_multi};
+use runtime::supervisor::{MultiOptions, run_multi};
 use simulation::in_process::InProcess;
 use simulation::run::{Outputs, RunError, run_stepper};
 use std::io::Write;
@@ -69,17 +69,10 @@ pub fn replay(args: ReplayArgs, stdout: &mut dyn Write) -> Result<(), CliError> 
                 Outputs::WithBinary,
             )
         } else {
-            let options = MultiOptions {
-                wait: DEFAULT_WAIT,
-                timeout: std::time::Duration::from_secs(10),
-                program: std::env::current_exe().map_err(CliError::Stdout)?,
-                layout: Layout::Pair,
-                realtime: None,
-            };
             run_multi(
                 &scenario,
                 out,
-                &options,
+                &MultiOptions::default(),
                 &controls,
                 &mut (),
                 Outputs::WithBinary,

@@ -2,14 +2,13 @@
 
 use super::controls;
 use super::error::CliError;
-use super::options::controller_kind;
-use super::options::layout;
-use super::options::seconds;
-use super::options::wait_strategy;
+use super::options::{choice, seconds};
 use clap::Args;
+use clap::builder::ArgPredicate;
+use controller::ControllerKind;
 use runtime::channel::WaitStrategy;
 use runtime::monitor::MonitorPublisher;
-use runtime::supervisor::{DEFAULT_WAIT, Layout, MultiOptions, run_multi};
+use runtime::supervisor::{DEFAULT_PEER_TIMEOUT, DEFAULT_WAIT, Layout, MultiOptions, run_multi};
 use simulation::in_process::InProcess;
 use simulation::run::{Controls, Observer, Outputs, RunError, run_stepper};
 use simulation::scenario::Scenario;
@@ -28,24 +27,34 @@ pub struct RunArgs {
     /// replaced).
     #[arg(long)]
     pub out: PathBuf,
-    /// Use this controller instead of the scenario's: adaptive, baseline, none, or a comparator
-    /// (adaptive_frozen, wls, baseline_fixed).
-    #[arg(long)]
-    pub controller: Option<String>,
+    /// Use this controller instead of the scenario's (adaptive_frozen, wls and baseline_fixed are
+    /// the comparators).
+    #[arg(long, value_parser = choice::<ControllerKind>())]
+    pub controller: Option<ControllerKind>,
     /// Run plant and controller in this one process instead of three processes.
     #[arg(long)]
     pub in_process: bool,
     /// How the processes wait for each other: block, spin, spin-then-block[:<µs>] or
-    /// yield-then-block[:<µs>] [default: yield-then-block:200, or block with --pin].
-    #[arg(long)]
-    pub wait: Option<String>,
+    /// yield-then-block[:<µs>] (block with --pin).
+    // On one core a spinning process only delays the one it waits for: block there.
+    #[arg(
+        long,
+        default_value_t = DEFAULT_WAIT,
+        default_value_if("pin", ArgPredicate::IsPresent, "block")
+    )]
+    pub wait: WaitStrategy,
     /// Where the processes run: pair (the plant and the controller take turns on one core, the
-    /// supervisor records on the others) or free (wherever the scheduler puts them)
-    /// [default: pair, or free with --pin].
-    #[arg(long)]
-    pub layout: Option<String>,
+    /// supervisor records on the others) or free (wherever the scheduler puts them; free with
+    /// --pin).
+    #[arg(
+        long,
+        value_parser = choice::<Layout>(),
+        default_value_t = Layout::default(),
+        default_value_if("pin", ArgPredicate::IsPresent, "free")
+    )]
+    pub layout: Layout,
     /// Seconds to wait for an answer from a live process before calling it hung.
-    #[arg(long, default_value_t = 10.0)]
+    #[arg(long, default_value_t = DEFAULT_PEER_TIMEOUT.as_secs_f64())]
     pub peer_timeout: f64,
     /// Pace the run: simulated seconds per wall-clock second (1 is real time) [default: as fast
     /// as possible].
@@ -70,8 +79,8 @@ pub struct RunArgs {
 /// Runs the scenario and prints the report line.
 pub fn run(args: RunArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
     let mut scenario = Scenario::from_file(&args.scenario)?;
-    if let Some(name) = &args.controller {
-        scenario = scenario.with_controller(controller_kind(name)?)?;
+    if let Some(kind) = args.controller {
+        scenario = scenario.with_controller(kind)?;
     }
     // A rate below 0.001 (a thousand wall seconds per simulated one) is no pace but a stall.
     if let Some(p) = args.pace
@@ -135,25 +144,12 @@ pub fn run(args: RunArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
             outputs,
         )?
     } else {
-        // On one core a spinning process only delays the one it waits for: block there.
-        let wait = match (&args.wait, args.pin) {
-            (Some(text), _) => wait_strategy(text)?,
-            (None, Some(_)) => WaitStrategy::Block,
-            (None, None) => DEFAULT_WAIT,
-        };
-        let layout = match (&args.layout, args.pin) {
-            (Some(text), _) => layout(text)?,
-            (None, Some(_)) => Layout::Free,
-            (None, None) => Layout::Pair,
-        };
-        let timeout = seconds(args.peer_timeout, "peer-timeout", 0.001)?;
-        let program = std::env::current_exe().map_err(CliError::Stdout)?;
         let options = MultiOptions {
-            wait,
-            timeout,
-            program,
-            layout,
+            wait: args.wait,
+            timeout: seconds(args.peer_timeout, "peer-timeout", 0.001)?,
+            layout: args.layout,
             realtime: args.realtime,
+            ..MultiOptions::default()
         };
         run_multi(&scenario, &args.out, &options, &controls, observer, outputs)?
     };
@@ -199,4 +195,34 @@ pub fn run(args: RunArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
         );
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{Cli, Command};
+    use clap::Parser;
+    use runtime::channel::WaitStrategy;
+    use runtime::supervisor::{Layout, MultiOptions};
+    use std::time::Duration;
+
+    fn parse(extra: &[&str]) -> super::RunArgs {
+        let args = [&["supervisor", "run", "s.toml", "--out", "o"], extra].concat();
+        match Cli::try_parse_from(args).unwrap().command {
+            Command::Run(args) => args,
+            other => panic!("{other:?}"),
+        }
+    }
+
+    /// The runtime's defaults, but on one pinned core the processes block, in no pair.
+    #[test]
+    fn defaults_are_the_runtimes_and_a_pin_changes_them() {
+        let d = MultiOptions::default();
+        let a = parse(&[]);
+        assert_eq!((a.wait, a.layout), (d.wait, d.layout));
+        assert_eq!(Duration::from_secs_f64(a.peer_timeout), d.timeout);
+        let a = parse(&["--pin", "0"]);
+        assert_eq!((a.wait, a.layout), (WaitStrategy::Block, Layout::Free));
+        let a = parse(&["--pin", "0", "--wait", "spin", "--layout", "pair"]);
+        assert_eq!((a.wait, a.layout), (WaitStrategy::Spin, Layout::Pair));
+    }
 }

@@ -4,16 +4,16 @@
 
 use super::controls;
 use super::error::CliError;
-use super::options::controller_kind;
-use super::options::seconds;
-use super::options::wait_strategy;
+use super::options::{choice, seconds};
 use crate::tools::compare::Compare;
 use crate::tools::results::{Parts, Results};
 use crate::tools::runner::Runner;
 use crate::tools::sensitivity::{Sensitivity, Studies};
 use crate::tools::study::Jobs;
 use clap::Args;
-use runtime::supervisor::{DEFAULT_WAIT, Layout, MultiOptions};
+use controller::ControllerKind;
+use runtime::channel::WaitStrategy;
+use runtime::supervisor::{DEFAULT_PEER_TIMEOUT, DEFAULT_WAIT, Layout, MultiOptions};
 use std::io::Write;
 use std::num::NonZeroUsize;
 use std::path::PathBuf;
@@ -29,15 +29,20 @@ pub struct ProcessArgs {
     #[arg(long)]
     pub processes: bool,
     /// With --processes: how the processes wait for each other (block, spin,
-    /// spin-then-block[:<µs>], yield-then-block[:<µs>]) [default: yield-then-block:200].
-    #[arg(long, requires = "processes")]
-    pub wait: Option<String>,
-    /// With --processes: where the processes run (pair or free) [default: pair].
-    #[arg(long, requires = "processes")]
-    pub layout: Option<String>,
+    /// spin-then-block[:<µs>], yield-then-block[:<µs>]).
+    #[arg(long, default_value_t = DEFAULT_WAIT, requires = "processes")]
+    pub wait: WaitStrategy,
+    /// With --processes: where the processes run.
+    #[arg(
+        long,
+        value_parser = choice::<Layout>(),
+        default_value_t = Layout::default(),
+        requires = "processes"
+    )]
+    pub layout: Layout,
     /// With --processes: seconds to wait for an answer from a live process before calling it
     /// hung.
-    #[arg(long, default_value_t = 10.0, requires = "processes")]
+    #[arg(long, default_value_t = DEFAULT_PEER_TIMEOUT.as_secs_f64(), requires = "processes")]
     pub peer_timeout: f64,
 }
 
@@ -47,17 +52,10 @@ pub(super) fn runner(p: &ProcessArgs) -> Result<Runner, CliError> {
         return Ok(Runner::InProcess);
     }
     let options = MultiOptions {
-        wait: match &p.wait {
-            Some(text) => wait_strategy(text)?,
-            None => DEFAULT_WAIT,
-        },
+        wait: p.wait,
         timeout: seconds(p.peer_timeout, "peer-timeout", 0.001)?,
-        program: std::env::current_exe().map_err(CliError::Stdout)?,
-        layout: match &p.layout {
-            Some(text) => super::options::layout(text)?,
-            None => Layout::Pair,
-        },
-        realtime: None,
+        layout: p.layout,
+        ..MultiOptions::default()
     };
     Ok(Runner::Processes {
         options,
@@ -196,25 +194,25 @@ pub struct SensitivityStudy {
     #[arg(long, value_delimiter = ',')]
     pub delays: Vec<f64>,
     /// Controllers, comma-separated.
-    #[arg(long, value_delimiter = ',', default_value = "adaptive,baseline")]
-    pub controllers: Vec<String>,
+    #[arg(
+        long,
+        value_delimiter = ',',
+        value_parser = choice::<ControllerKind>(),
+        default_values = [ControllerKind::Adaptive.name(), ControllerKind::Baseline.name()]
+    )]
+    pub controllers: Vec<ControllerKind>,
 }
 
 impl SensitivityStudy {
     /// The study.
     pub fn study(&self) -> Result<Sensitivity, CliError> {
-        let controllers = self
-            .controllers
-            .iter()
-            .map(|name| controller_kind(name))
-            .collect::<Result<Vec<_>, _>>()?;
         let studies = Studies {
             mass_factors: self.mass_factors.clone(),
             noise: self.noise,
             samples: self.samples,
             seed: self.seed,
             delays: self.delays.clone(),
-            controllers,
+            controllers: self.controllers.clone(),
         };
         Ok(Sensitivity::new(&self.scenarios, &studies).map_err(Box::new)?)
     }
@@ -265,4 +263,24 @@ pub fn sensitivity(args: SensitivityArgs, stdout: &mut dyn Write) -> Result<(), 
         .run_study(&study, &args.out, &args.jobs.jobs(), stdout)
         .map_err(Box::new)?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{Cli, Command};
+    use clap::Parser;
+    use runtime::supervisor::MultiOptions;
+    use std::time::Duration;
+
+    /// `--processes` runs with the runtime's defaults unless told otherwise.
+    #[test]
+    fn processes_default_to_the_runtimes_options() {
+        let args = ["supervisor", "compare", "s.toml", "--out", "o", "--processes"];
+        let Command::Compare(args) = Cli::try_parse_from(args).unwrap().command else {
+            panic!("not compare");
+        };
+        let (p, d) = (args.processes, MultiOptions::default());
+        assert_eq!((p.wait, p.layout), (d.wait, d.layout));
+        assert_eq!(Duration::from_secs_f64(p.peer_timeout), d.timeout);
+    }
 }

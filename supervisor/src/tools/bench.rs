@@ -991,7 +991,7 @@ fn lockstep(
                 timeout: o.timeout,
                 program: o.program.clone(),
                 layout,
-                realtime: None,
+                ..MultiOptions::default()
             };
             run_multi(
                 scenario,

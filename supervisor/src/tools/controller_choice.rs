@@ -18,6 +18,7 @@
 //! ```
 
 use controller::ControllerKind;
+use std::sync::OnceLock;
 
 /// A controller kind, and whether the adaptive law is told the loop delay.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -53,17 +54,23 @@ impl ControllerChoice {
         }
     }
 
-    /// Every name [`Self::parse`] reads, in report order (the delay-aware law after the
-    /// adaptive one), for messages.
-    pub fn names() -> Vec<&'static str> {
-        let mut names = Vec::new();
-        for kind in ControllerKind::ALL {
-            names.push(kind.name());
-            if kind == ControllerKind::Adaptive {
-                names.push(Self::DELAY_AWARE);
+    /// Every choice [`Self::parse`] reads, in report order (the delay-aware law after the
+    /// adaptive one).
+    pub fn all() -> &'static [ControllerChoice] {
+        static ALL: OnceLock<Vec<ControllerChoice>> = OnceLock::new();
+        ALL.get_or_init(|| {
+            let mut all = Vec::new();
+            for kind in ControllerKind::ALL {
+                all.push(Self::from(kind));
+                if kind == ControllerKind::Adaptive {
+                    all.push(Self {
+                        kind,
+                        delay_aware: true,
+                    });
+                }
             }
-        }
-        names
+            all
+        })
     }
 }
 

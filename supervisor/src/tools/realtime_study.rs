@@ -23,7 +23,6 @@
 
 use super::controller_choice::ControllerChoice;
 use super::runner::Runner;
-use runtime::channel::WaitStrategy;
 use runtime::monitor::MonitorPublisher;
 use runtime::supervisor::{Layout, MultiOptions, run_multi};
 use simulation::realtime::CommandTimingSummary;
@@ -74,6 +73,9 @@ pub enum Load {
 }
 
 impl Load {
+    /// Every load, in the study's order.
+    pub const ALL: [Load; 3] = [Load::Idle, Load::Hog, Load::Monitor];
+
     /// Parses `idle`, `hog` or `monitor`.
     pub fn parse(text: &str) -> Option<Self> {
         match text {
@@ -184,11 +186,10 @@ fn real_time_run(
     out: &Path,
 ) -> Result<simulation::run::RunReport, RunError> {
     let options = MultiOptions {
-        wait: WaitStrategy::YieldThenBlock(Duration::from_micros(200)),
-        timeout: Duration::from_secs(10),
         program: plan.program.clone(),
         layout,
         realtime: Some(rate),
+        ..MultiOptions::default()
     };
     let controls = super::super::cli::controls::shared().clone();
     let _hog = (load == Load::Hog).then(Hog::start);
