@@ -30,7 +30,11 @@ pub struct EscArgs {
     #[arg(long)]
     pub out: PathBuf,
     /// The plant model.
-    #[arg(long, value_parser = choice::<ModelKind>(), default_value = ModelKind::FourteenDof.name())]
+    #[arg(
+        long,
+        value_parser = choice::<ModelKind>(),
+        default_value = ModelKind::FourteenDof.name()
+    )]
     pub model: ModelKind,
     /// The controller file [default: the bundled one of the model's chapter,
     /// controllers/fourteen_dof.toml or controllers/three_dof.toml].
@@ -96,7 +100,10 @@ pub fn esc(args: EscArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
     }
     // A run's folder is named by its case, direction and k (to two decimals), and runs at once
     // must not share one.
-    twice("--cases", &args.cases.iter().map(|c| c.name()).collect::<Vec<_>>())?;
+    twice(
+        "--cases",
+        &args.cases.iter().map(|c| c.name()).collect::<Vec<_>>(),
+    )?;
     twice(
         "--directions",
         &args.directions.iter().map(|d| d.name()).collect::<Vec<_>>(),

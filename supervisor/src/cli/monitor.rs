@@ -7,6 +7,7 @@ use super::options::seconds;
 use crate::tools::tui;
 use crate::tools::tui::view::{MonitorView, RunEnd, RunHeader};
 use clap::Args;
+use clap::builder::ArgPredicate;
 use runtime::monitor;
 use runtime::wire::{MonitorSample, run_state};
 use simulation::record::trace::{LoopRow, TraceWriter};
@@ -35,10 +36,14 @@ pub struct MonitorArgs {
     /// terminal or keys, and leave when the run ends (what `supervisor bench` measures).
     #[arg(long, requires = "tui", hide = true)]
     pub headless: Option<String>,
-    /// Seconds between status lines (without --csv), or least time between frames (--tui)
-    /// [default: 0.5; 0.1 with --tui].
-    #[arg(long)]
-    pub period: Option<f64>,
+    /// Seconds between status lines (without --csv), or least time between frames with --tui
+    /// (whose default is 0.1).
+    #[arg(
+        long,
+        default_value_t = 0.5,
+        default_value_if("tui", ArgPredicate::IsPresent, "0.1")
+    )]
+    pub period: f64,
     /// Seconds to wait for the run to appear.
     #[arg(long, default_value_t = 10.0)]
     pub wait_for: f64,
@@ -47,8 +52,7 @@ pub struct MonitorArgs {
 /// `supervisor monitor`: list the runs, or attach to one and print it until it ends.
 pub fn monitor(args: MonitorArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
     // A status line or frame more often than every 10 ms would only burn the core the run needs.
-    let default_period = if args.tui { 0.1 } else { 0.5 };
-    let period = seconds(args.period.unwrap_or(default_period), "period", 0.01)?;
+    let period = seconds(args.period, "period", 0.01)?;
     let wait = seconds(args.wait_for, "wait-for", 0.0)?;
     let out = |e: std::io::Error| CliError::Stdout(e);
     if args.list {

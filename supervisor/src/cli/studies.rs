@@ -275,7 +275,14 @@ mod tests {
     /// `--processes` runs with the runtime's defaults unless told otherwise.
     #[test]
     fn processes_default_to_the_runtimes_options() {
-        let args = ["supervisor", "compare", "s.toml", "--out", "o", "--processes"];
+        let args = [
+            "supervisor",
+            "compare",
+            "s.toml",
+            "--out",
+            "o",
+            "--processes",
+        ];
         let Command::Compare(args) = Cli::try_parse_from(args).unwrap().command else {
             panic!("not compare");
         };
