@@ -80,7 +80,7 @@ impl std::fmt::Display for WaitStrategy {
 /// A `--wait` value that names no strategy (the command line names the option and the value).
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error(
-    "not a wait strategy: block, spin, spin-then-block[:<microseconds>] or \
+    "{0:?} is not a wait strategy: block, spin, spin-then-block[:<microseconds>] or \
      yield-then-block[:<microseconds>]"
 )]
 pub struct UnknownWaitStrategy(pub String);
