@@ -213,6 +213,38 @@ pub const NO_COMMAND: u64 = u64::MAX;
 /// Longest error message a record carries \[bytes\].
 pub const MESSAGE_LEN: usize = 480;
 
+/// What decided when a record's command acted (its `timed` field on the wire).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TimedBy {
+    /// The lock-step: the command acts at its own control step; the record has no timing.
+    LockStep,
+    /// The wall clock of a real-time run: the lateness is the clock's.
+    Clock,
+    /// The log of a real-time run, replayed: the lateness is known only for the overruns.
+    Log,
+}
+
+impl TimedBy {
+    /// The number on the wire.
+    pub const fn to_wire(self) -> u32 {
+        match self {
+            TimedBy::LockStep => 0,
+            TimedBy::Clock => 1,
+            TimedBy::Log => 2,
+        }
+    }
+
+    /// The timing of a number on the wire; `None` for a number none has.
+    pub const fn from_wire(v: u32) -> Option<Self> {
+        match v {
+            0 => Some(TimedBy::LockStep),
+            1 => Some(TimedBy::Clock),
+            2 => Some(TimedBy::Log),
+            _ => None,
+        }
+    }
+}
+
 /// Plant → supervisor: step k as the plant ran it.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, ZeroCopySend)]
@@ -245,8 +277,9 @@ pub struct RecordSample {
     /// back as the plant measured it, less the controller's own computing time \[ns\]; 0 when the
     /// controller did not compute.
     pub handoff_ns: u64,
-    /// 1 when the wall clock decided this step's command (a real-time run), else 0; the
-    /// fields to `late_ns` hold what it decided.
+    /// What decided this step's command ([`TimedBy`] on the wire: 0 the lock-step, 1 the wall
+    /// clock of a real-time run, 2 the replay of one); the fields to `late_ns` hold what it
+    /// decided.
     pub timed: u32,
     /// 1 when the step started after its own deadline (an overrun), else 0.
     pub overrun: u32,
@@ -307,10 +340,10 @@ impl RecordSample {
         read_text(&self.message, self.message_len)
     }
 
-    /// Records what timing decided: `timed` 1 in a real-time run (the lateness is the wall
-    /// clock's), 2 in the replay of one (the lateness unknown but for the overruns).
-    pub fn set_timing(&mut self, timed: u32, t: &simulation::realtime::StepTiming, overrun: bool) {
-        self.timed = timed;
+    /// Records what timing decided, and by what: the wall clock of a real-time run (the
+    /// lateness is the clock's) or the replay of one (the lateness unknown but for the overruns).
+    pub fn set_timing(&mut self, by: TimedBy, t: &simulation::realtime::StepTiming, overrun: bool) {
+        self.timed = by.to_wire();
         let acting = t.acting.unwrap_or_default();
         self.acting_measurement_step = t.acting.map_or(NO_COMMAND, |a| a.measurement_step);
         self.acting_delay = acting.delay;
@@ -325,7 +358,8 @@ impl RecordSample {
     /// of one.
     pub fn timing(&self) -> Option<simulation::realtime::StepTiming> {
         use simulation::realtime::{Acting, Arrivals, StepTiming};
-        (self.timed != 0).then(|| StepTiming {
+        let by = TimedBy::from_wire(self.timed)?;
+        (by != TimedBy::LockStep).then(|| StepTiming {
             acting: (self.acting_measurement_step != NO_COMMAND).then_some(Acting {
                 measurement_step: self.acting_measurement_step,
                 delay: self.acting_delay,
@@ -334,7 +368,7 @@ impl RecordSample {
                 count: self.arrived_count.min(MAX_ARRIVALS as u32),
                 periods: self.arrived,
             },
-            late_ns: (self.timed == 1).then_some(self.late_ns),
+            late_ns: (by == TimedBy::Clock).then_some(self.late_ns),
             overrun_ns: (self.overrun == 1).then_some(self.late_ns),
         })
     }

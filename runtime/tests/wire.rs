@@ -10,7 +10,7 @@ use runtime::child_side::ChildOptions;
 use runtime::supervisor::Layout;
 use runtime::wire::{
     CommandSample, GrantSample, Hello, Kind, MESSAGE_LEN, MeasurementSample, MonitorSample,
-    NO_COMMAND, RecordSample, Role, read_text, run_state, write_text,
+    NO_COMMAND, RecordSample, Role, TimedBy, read_text, run_state, write_text,
 };
 use simulation::realtime::{Acting, Arrivals, MAX_ARRIVALS, StepTiming};
 use simulation::step::{Secrets, StepRequest};
@@ -142,10 +142,10 @@ proptest! {
             overrun_ns: None,
         };
         let mut record = RecordSample::default();
-        record.set_timing(1, &timing, false);
+        record.set_timing(TimedBy::Clock, &timing, false);
         prop_assert_eq!(record.timing(), Some(timing));
         // Started after its deadline: the lateness is also the overrun.
-        record.set_timing(1, &timing, true);
+        record.set_timing(TimedBy::Clock, &timing, true);
         prop_assert_eq!(record.timing(), Some(StepTiming { overrun_ns: Some(late), ..timing }));
     }
 }
@@ -162,8 +162,8 @@ fn a_replayed_timing_knows_only_its_overruns() {
         overrun_ns: Some(1234),
     };
     let mut record = RecordSample::default();
-    record.set_timing(2, &timing, false);
-    assert_eq!(record.timed, 2);
+    record.set_timing(TimedBy::Log, &timing, false);
+    assert_eq!(record.timed, TimedBy::Log.to_wire());
     assert_eq!(record.overrun, 1);
     assert_eq!(record.timing(), Some(timing));
     // Without an overrun, a replayed step says nothing of its lateness.
@@ -171,7 +171,7 @@ fn a_replayed_timing_knows_only_its_overruns() {
         overrun_ns: None,
         ..timing
     };
-    record.set_timing(2, &calm, false);
+    record.set_timing(TimedBy::Log, &calm, false);
     assert_eq!(record.timing(), Some(calm));
 }
 
@@ -183,7 +183,7 @@ fn an_untimed_record_has_no_timing_and_no_acting_command() {
     assert_eq!(Kind::from_wire(record.kind), Some(Kind::Step));
     // Timed, but before the first command acted: `NO_COMMAND` decodes as no acting command.
     let mut record = RecordSample::default();
-    record.set_timing(1, &StepTiming::default(), false);
+    record.set_timing(TimedBy::Clock, &StepTiming::default(), false);
     assert_eq!(record.acting_measurement_step, NO_COMMAND);
     assert_eq!(record.timing().map(|t| t.acting), Some(None));
 }
@@ -191,7 +191,7 @@ fn an_untimed_record_has_no_timing_and_no_acting_command() {
 #[test]
 fn a_record_claiming_more_arrivals_than_it_holds_is_clamped() {
     let record = RecordSample {
-        timed: 1,
+        timed: TimedBy::Clock.to_wire(),
         arrived_count: u32::MAX,
         ..RecordSample::default()
     };
