@@ -26,7 +26,102 @@
 //! ```
 
 use crate::math::{self, F4, M4};
-use crate::params::{Curvature, Tire};
+use serde::{Deserialize, Serialize};
+
+/// The tire models: the linear tire (3-DOF, linearized 14-DOF) and the two magic-formula
+/// curves (14-DOF).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Tire {
+    /// Linear tire of the 3-DOF and the linearized 14-DOF model.
+    pub linear: LinearTire,
+    /// Longitudinal magic formula (1989 form, C.4).
+    pub longitudinal: LongitudinalMf,
+    /// Lateral magic formula (MF 5.2 form, C.5).
+    pub lateral: LateralMf,
+}
+
+/// Linear tire: forces proportional to slip and load (2.20, 2.46), saturated in the 3-DOF model.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LinearTire {
+    /// C_αf: front lateral force per unit load per radian [1/rad] (45000/N_f in C.1).
+    pub front_cornering: f64,
+    /// C_αr: rear lateral force per unit load per radian [1/rad] (37590/N_r in C.1).
+    pub rear_cornering: f64,
+    /// C_λ: longitudinal force per unit load per unit slip [-].
+    pub longitudinal: f64,
+    /// μ: friction coefficient that saturates the 3-DOF model's lateral force at μ N.
+    pub friction: f64,
+}
+
+impl LinearTire {
+    /// C_α of wheel i [1/rad].
+    pub fn cornering(&self, i: usize) -> f64 {
+        if i < 2 {
+            self.front_cornering
+        } else {
+            self.rear_cornering
+        }
+    }
+}
+
+/// Coefficients b0..b12 of the longitudinal magic formula (C.4): F_z in kN, slip in percent.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct LongitudinalMf {
+    pub b0: f64,
+    pub b1: f64,
+    pub b2: f64,
+    pub b3: f64,
+    pub b4: f64,
+    pub b5: f64,
+    pub b6: f64,
+    pub b7: f64,
+    pub b8: f64,
+    pub b9: f64,
+    pub b10: f64,
+    pub b11: f64,
+    pub b12: f64,
+}
+
+/// Coefficients of the lateral magic formula (C.5, MF 5.2 form, camber 0, no shifts).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LateralMf {
+    /// F_z0: nominal load \[N\].
+    pub nominal_load: f64,
+    /// pcy1: shape factor.
+    pub pcy1: f64,
+    /// pdy1: peak friction at nominal load.
+    pub pdy1: f64,
+    /// pdy2: variation of peak friction with load.
+    pub pdy2: f64,
+    /// pey1: curvature at nominal load (used only with `curvature = "mf52"`).
+    pub pey1: f64,
+    /// pey2: variation of curvature with load (used only with `curvature = "mf52"`).
+    pub pey2: f64,
+    /// pey3: asymmetry of the curvature (used only with `curvature = "mf52"`).
+    pub pey3: f64,
+    /// pky1: maximum cornering stiffness over F_z0 (its magnitude is used).
+    pub pky1: f64,
+    /// pky2: load (over F_z0) at which the cornering stiffness peaks.
+    pub pky2: f64,
+    /// Curvature E: `"zero"` as every thesis curve (C.5 multiplies E by the zero camber), or
+    /// `"mf52"`, E = (pey1 + pey2 df)(1 − pey3 sgn α).
+    pub curvature: Curvature,
+}
+
+/// Which curvature factor E the lateral magic formula uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Curvature {
+    /// E = 0: the odd curve the thesis plots.
+    Zero,
+    /// MF 5.2's asymmetric curvature.
+    Mf52,
+}
 
 /// Loads below this are treated as this for the coefficients (which divide by F_z); the force is
 /// then scaled by the real (clipped at zero) load, so a lifted wheel makes no force \[N\].

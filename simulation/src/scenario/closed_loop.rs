@@ -3,7 +3,7 @@
 
 use super::delay::Delay;
 use super::events::Event;
-use super::field::FieldError;
+use super::field::{FieldError, Range, in_range};
 use crate::step::Secrets;
 use controller::{Chapter, ControllerConfig, ControllerKind, LoadedController};
 use plant::ModelKind;
@@ -60,7 +60,7 @@ pub fn chapter(model: ModelKind) -> Chapter {
 
 /// An obstacle's coordinates: within 1000 km of the start (the thesis' box is 80 m ahead; at the
 /// plant's top speed of 100 m/s a run takes almost three hours to get that far).
-const OBSTACLE_COORDINATE: super::Range = (-1e6, 1e6, "m");
+const OBSTACLE_COORDINATE: Range = (-1e6, 1e6, "m");
 
 /// Validates an obstacle.
 pub(crate) fn obstacle(o: Option<Obstacle>) -> Result<Option<Obstacle>, FieldError> {
@@ -71,7 +71,7 @@ pub(crate) fn obstacle(o: Option<Obstacle>) -> Result<Option<Obstacle>, FieldErr
         ("y_min", o.y_min),
         ("y_max", o.y_max),
     ] {
-        super::in_range(&format!("obstacle.{k}"), v, OBSTACLE_COORDINATE)?;
+        in_range(&format!("obstacle.{k}"), v, OBSTACLE_COORDINATE)?;
     }
     if o.x_min >= o.x_max {
         return Err((

@@ -8,3 +8,11 @@ pub(crate) type FieldError = (String, String);
 pub(crate) fn invalid(field: impl Into<String>, reason: impl Into<String>) -> FieldError {
     (field.into(), reason.into())
 }
+
+/// The plausible range of a scenario's number: inclusive bounds and the unit, for messages.
+pub(crate) type Range = (f64, f64, &'static str);
+
+/// `v` within `range`, else the error naming `field` and the range.
+pub(crate) fn in_range(field: &str, v: f64, (min, max, unit): Range) -> Result<f64, FieldError> {
+    plant::params::in_range(field, v, min, max, unit)
+}

@@ -56,7 +56,7 @@ pub use profile::{Pedal, PedalSegment, Profiles, Steering};
 use controller::{ControllerKind, DriverRequest};
 use delay::DelayTable;
 use events::EventTable;
-use field::{FieldError, invalid};
+use field::{FieldError, Range, in_range, invalid};
 use plant::params::{read_input_file, shown};
 use plant::plant::MAX_SUB_STEPS;
 use plant::{ModelKind, ParamsError, PlantConfig, TireModel, VehicleParams};
@@ -274,9 +274,6 @@ struct Checked {
     steering_at: SteeringAt,
 }
 
-/// The plausible range of a scenario's number: inclusive bounds and the unit, for messages.
-pub(crate) type Range = (f64, f64, &'static str);
-
 /// The initial speed: the plant's ±100 m/s (360 km/h, beyond which no tire data holds).
 const INITIAL_SPEED: Range = (-100.0, 100.0, "m/s");
 /// V_0 of the linear models: from 1 m/s (their slips divide by it) to the plant's 100 m/s.
@@ -285,11 +282,6 @@ const LINEARIZATION_SPEED: Range = (1.0, 100.0, "m/s");
 pub const MAX_STEP: f64 = 0.1;
 /// A pedal segment's total drive torque at the wheels: a car's 2e3-5e3 N m, a truck's 1e5.
 const DRIVE_TORQUE: Range = (-1e6, 1e6, "N m");
-
-/// `v` within `range`, else the error naming `field` and the range.
-pub(crate) fn in_range(field: &str, v: f64, (min, max, unit): Range) -> Result<f64, FieldError> {
-    plant::params::in_range(field, v, min, max, unit)
-}
 
 fn positive(field: &str, v: f64) -> Result<f64, FieldError> {
     if v.is_finite() && v > 0.0 {

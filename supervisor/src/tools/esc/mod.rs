@@ -28,6 +28,7 @@ pub mod figure;
 pub mod processing;
 pub mod report;
 pub mod series;
+pub mod signals;
 
 use crate::tools::controller_choice::ControllerChoice;
 use crate::tools::runner::Runner;

@@ -42,7 +42,7 @@
 //! proving ground's run is, and the 14-DOF model's fast wheel and body wiggles are filtered out
 //! of the yaw-rate peak as a proving ground's noise is.
 
-use super::criteria::{BOS_THRESHOLD_DEG, CriteriaError, Signals};
+use super::signals::{BOS_THRESHOLD_DEG, CriteriaError, Signals};
 
 /// S7.11.1: the steering-wheel angle's cut-off \[Hz\].
 pub const STEERING_CUTOFF_HZ: f64 = 10.0;
