@@ -16,7 +16,7 @@ with each cycle's files and the items each takes from the next.
 import os, re, sys
 
 ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
-CRATES = ["plant", "controller", "simulation", "runtime", "supervisor"]
+CRATES = ["files", "plant", "controller", "simulation", "runtime", "supervisor"]
 
 
 def modules(src):

@@ -7,51 +7,17 @@
 //! unknown keys and impossible values with an error naming the file and the field.
 
 use crate::projection::ProjectionBound;
+use files::{FieldError, FileError, FileKind, in_range};
 use plant::VehicleParams;
-use plant::params::{in_range, read_input_file};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 use crate::pi::PiGains;
 
-/// Why a controller file could not be used.
-#[derive(Debug, thiserror::Error)]
-pub enum ControllerConfigError {
-    /// The file could not be read.
-    #[error("{file}: cannot read the controller file: {source}")]
-    Io {
-        /// The controller file, as named by the user.
-        file: String,
-        /// The operating system's reason.
-        source: std::io::Error,
-    },
-    /// Not valid TOML, an unknown or missing key, or a wrong type.
-    #[error("{file}: {message}")]
-    Parse {
-        /// The controller file, as named by the user.
-        file: String,
-        /// The parser's message with the key and line.
-        message: String,
-    },
-    /// A value is impossible.
-    #[error("{file}: field `{field}`: {reason}")]
-    Invalid {
-        /// The controller file, as named by the user.
-        file: String,
-        /// Dotted field path.
-        field: String,
-        /// What is wrong and what is allowed.
-        reason: String,
-    },
-    /// The controller's own vehicle model file is wrong.
-    #[error("{file}: field `vehicle`: {source}")]
-    Vehicle {
-        /// The controller file, as named by the user (`source` names the vehicle file).
-        file: String,
-        /// The vehicle file's error (it names that file).
-        source: plant::ParamsError,
-    },
-}
+/// Why a controller file could not be used: the input files' one error ([`files::FileError`],
+/// of kind [`files::FileKind::Controller`]); a controller file whose vehicle model file is not
+/// usable is [`files::ErrorKind::Named`] `vehicle`, with the vehicle file's error.
+pub type ControllerConfigError = FileError;
 
 /// The side-slip guard F_yc = −K_p β − K_d β̇ when |β| ≥ β_th and β β̇ > 0 (3.4, 4.4).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -331,42 +297,26 @@ impl ControllerConfig {
     /// [`plant::params::MAX_INPUT_FILE_BYTES`]).
     pub fn from_file(path: impl AsRef<Path>) -> Result<LoadedController, ControllerConfigError> {
         let path = path.as_ref();
-        let file = path.display().to_string();
-        let text = read_input_file(path).map_err(|source| ControllerConfigError::Io {
-            file: file.clone(),
-            source,
-        })?;
-        let config = Self::from_toml_str(&text, &file)?;
+        let text = files::read(FileKind::Controller, path)?;
+        let config = Self::from_toml_str(&text, &path.display().to_string())?;
         let vehicle = path
             .parent()
             .unwrap_or(Path::new("."))
             .join(&config.vehicle);
-        let model = VehicleParams::from_file(&vehicle).map_err(|source| {
-            ControllerConfigError::Vehicle {
-                file: file.clone(),
-                source,
-            }
-        })?;
+        let model = VehicleParams::from_file(&vehicle)
+            .map_err(|source| FileError::named(FileKind::Controller, path, "vehicle", source))?;
         Ok(LoadedController { config, model })
     }
 
     /// Parses and validates a controller file's text; `file` names it in errors.
     pub fn from_toml_str(text: &str, file: &str) -> Result<Self, ControllerConfigError> {
-        let c: ControllerConfig =
-            toml::from_str(text).map_err(|e| ControllerConfigError::Parse {
-                file: file.to_string(),
-                message: e.to_string().trim_end().to_string(),
-            })?;
+        let c: ControllerConfig = files::parse(FileKind::Controller, Path::new(file), text)?;
         c.validate()
-            .map_err(|(field, reason)| ControllerConfigError::Invalid {
-                file: file.to_string(),
-                field,
-                reason,
-            })?;
+            .map_err(|e| FileError::invalid(FileKind::Controller, file, e))?;
         Ok(c)
     }
 
-    fn validate(&self) -> Result<(), (String, String)> {
+    fn validate(&self) -> Result<(), FieldError> {
         let range = |field: &str, v: f64, (min, max, unit): Range| {
             in_range(field, v, min, max, unit).map(|_| ())
         };
@@ -408,8 +358,8 @@ impl ControllerConfig {
         )?;
         let a = &self.adaptive;
         if !(a.am.is_finite() && a.am < 0.0) {
-            return Err((
-                "adaptive.am".into(),
+            return Err(FieldError::new(
+                "adaptive.am",
                 format!(
                     "A_m = am I must be stable: am must be negative, got {}",
                     a.am
@@ -426,8 +376,8 @@ impl ControllerConfig {
         if !(a.loop_delay.is_finite() && (0.0..=1.0).contains(&a.loop_delay))
             || whole_multiple(a.loop_delay, self.period).is_none()
         {
-            return Err((
-                "adaptive.loop_delay".into(),
+            return Err(FieldError::new(
+                "adaptive.loop_delay",
                 format!(
                     "must be a delay from 0 to 1 s and a whole number of control periods of {} \
                      s, got {}",
@@ -452,7 +402,7 @@ impl ControllerConfig {
             range(&f("tolerance"), group.tolerance, TOLERANCE)?;
             range(&f("rate"), group.rate, RATE)?;
             if !(group.init.is_finite() && group.init.abs() <= group.bound) {
-                return Err((
+                return Err(FieldError::new(
                     f("init"),
                     format!(
                         "must lie within ±bound ({}), got {}",
@@ -462,8 +412,8 @@ impl ControllerConfig {
             }
         }
         if !self.baseline.fixed_ratio.is_finite() || self.baseline.fixed_ratio.abs() > 1.0 {
-            return Err((
-                "baseline.fixed_ratio".into(),
+            return Err(FieldError::new(
+                "baseline.fixed_ratio",
                 format!("must be within ±1, got {}", self.baseline.fixed_ratio),
             ));
         }

@@ -1,6 +1,7 @@
 //! The controller files load, and bad ones give errors that name the file and the field.
 
-use controller::{ControllerConfig, ControllerConfigError};
+use controller::ControllerConfig;
+use files::ErrorKind;
 
 fn dir() -> std::path::PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../controllers")
@@ -20,7 +21,7 @@ fn bad_controller_files_name_the_file_and_field() {
     let text = std::fs::read_to_string(dir().join("three_dof.toml")).unwrap();
     let bad = text.replace("am = -1.0e7", "am = 1.0e7");
     let err = ControllerConfig::from_toml_str(&bad, "c.toml").unwrap_err();
-    assert!(matches!(err, ControllerConfigError::Invalid { .. }));
+    assert!(matches!(err.kind, ErrorKind::Invalid(_)));
     assert!(
         err.to_string().starts_with("c.toml: field `adaptive.am`"),
         "{err}"

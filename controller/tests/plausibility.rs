@@ -2,6 +2,7 @@
 //! one is refused by its own field; the file is read with a size limit.
 
 use controller::{ControllerConfig, ControllerConfigError};
+use files::{ErrorKind, FieldError};
 
 const FILES: [(&str, &str); 2] = [
     (
@@ -65,7 +66,12 @@ fn every_number_of_a_controller_file_has_a_range_and_an_impossible_one_names_its
             for value in ["1e308", "-1e308", "nan", "inf", "-inf"] {
                 let bad = with_line(text, n, value);
                 match ControllerConfig::from_toml_str(&bad, "c.toml") {
-                    Err(e @ ControllerConfigError::Invalid { .. }) => {
+                    Err(
+                        e @ ControllerConfigError {
+                            kind: ErrorKind::Invalid(_),
+                            ..
+                        },
+                    ) => {
                         let msg = e.to_string();
                         assert!(
                             msg.starts_with(&format!("c.toml: field `{field}`: ")),
@@ -79,8 +85,12 @@ fn every_number_of_a_controller_file_has_a_range_and_an_impossible_one_names_its
                 let bad = with_line(text, n, value);
                 match ControllerConfig::from_toml_str(&bad, "c.toml") {
                     Ok(_) => {}
-                    Err(ControllerConfigError::Invalid {
-                        field: got, reason, ..
+                    Err(ControllerConfigError {
+                        kind:
+                            ErrorKind::Invalid(FieldError {
+                                field: got, reason, ..
+                            }),
+                        ..
                     }) => {
                         // A group's init is checked against its bound: a bound of zero is the
                         // bound's own error, but a tiny bound makes the init the one outside.

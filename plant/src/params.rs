@@ -13,42 +13,16 @@
 //! assert!((p.geometry.b() - 1.446).abs() < 1e-12);
 //! ```
 
+use files::{FieldError, FileError, FileKind};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 // The tire's parameters live with the tire model; a vehicle file names them here.
 pub use crate::tire::{Curvature, LateralMf, LinearTire, LongitudinalMf, Tire};
 
-/// Why a vehicle parameter file could not be used.
-#[derive(Debug, thiserror::Error)]
-pub enum ParamsError {
-    /// The file could not be read.
-    #[error("{file}: cannot read the vehicle file: {source}")]
-    Io {
-        /// The file named by the user.
-        file: String,
-        /// The operating system's reason.
-        source: std::io::Error,
-    },
-    /// The file is not valid TOML, has an unknown key, a missing key or a value of the wrong type.
-    #[error("{file}: {message}")]
-    Parse {
-        /// The file named by the user.
-        file: String,
-        /// The TOML parser's message, which names the key and shows the line.
-        message: String,
-    },
-    /// A value is physically impossible.
-    #[error("{file}: field `{field}`: {reason}")]
-    Invalid {
-        /// The file named by the user.
-        file: String,
-        /// The dotted path of the field, as written in the file.
-        field: String,
-        /// What is wrong with it and what is allowed.
-        reason: String,
-    },
-}
+/// Why a vehicle parameter file could not be used: the input files' one error
+/// ([`files::FileError`], of kind [`files::FileKind::Vehicle`]).
+pub type ParamsError = FileError;
 
 /// All parameters of one vehicle. Units are SI; each field's doc names the thesis' symbol.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -327,78 +301,8 @@ pub struct LowSpeed {
     pub max_brake_torque: f64,
 }
 
-/// The largest input file (scenario, vehicle, controller) that is read: 1 MiB. The bundled
-/// files are a few kilobytes of TOML; a bigger "file" is the wrong file (`/dev/zero`, a log, a
-/// binary), and reading it whole would only exhaust the memory.
-pub const MAX_INPUT_FILE_BYTES: u64 = 1 << 20;
-
-/// Reads a text input file of at most [`MAX_INPUT_FILE_BYTES`].
-///
-/// The bytes are read through [`std::io::Read::take`], never trusting the file's length: a
-/// character device (`/dev/zero`) or a FIFO reports none and may never end. A file with more than
-/// the limit is refused with [`std::io::ErrorKind::FileTooLarge`], one that is not UTF-8 with
-/// [`std::io::ErrorKind::InvalidData`]; the callers add the file's name.
-pub fn read_input_file(path: &Path) -> std::io::Result<String> {
-    use std::io::Read;
-    let file = std::fs::File::open(path)?;
-    let mut bytes = Vec::new();
-    file.take(MAX_INPUT_FILE_BYTES + 1)
-        .read_to_end(&mut bytes)?;
-    if bytes.len() as u64 > MAX_INPUT_FILE_BYTES {
-        return Err(std::io::Error::new(
-            std::io::ErrorKind::FileTooLarge,
-            format!(
-                "it has more than {MAX_INPUT_FILE_BYTES} bytes, the limit of an input file (1 MiB; \
-                 the bundled files are a few kilobytes of TOML): is it the right file?"
-            ),
-        ));
-    }
-    String::from_utf8(bytes).map_err(|e| {
-        std::io::Error::new(
-            std::io::ErrorKind::InvalidData,
-            format!("it is not UTF-8 text: {e}"),
-        )
-    })
-}
-
-/// A number for a message: plain when it reads well, in exponent form when it is very large or
-/// very small.
-pub fn shown(v: f64) -> String {
-    if v != 0.0 && v.is_finite() && !(1e-3..1e5).contains(&v.abs()) {
-        format!("{v:e}")
-    } else {
-        format!("{v}")
-    }
-}
-
-/// Checks that `v` lies within `min..=max` (NaN never does); the error names `field`, the range
-/// and its unit.
-pub fn in_range(
-    field: &str,
-    v: f64,
-    min: f64,
-    max: f64,
-    unit: &str,
-) -> Result<f64, (String, String)> {
-    if v >= min && v <= max {
-        Ok(v)
-    } else {
-        let unit = if unit.is_empty() {
-            String::new()
-        } else {
-            format!(" {unit}")
-        };
-        Err((
-            field.to_string(),
-            format!(
-                "must be from {} to {}{unit}, got {}",
-                shown(min),
-                shown(max),
-                shown(v)
-            ),
-        ))
-    }
-}
+// How an input file is read and a number checked, shared by the three kinds of file.
+pub use files::{MAX_INPUT_FILE_BYTES, in_range, read_input_file, shown};
 
 /// The plausible range of a physical quantity: inclusive bounds and the unit, for messages.
 type Range = (f64, f64, &'static str);
@@ -487,26 +391,15 @@ impl VehicleParams {
     /// Reads and validates a vehicle file (at most [`MAX_INPUT_FILE_BYTES`]).
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self, ParamsError> {
         let path = path.as_ref();
-        let file = path.display().to_string();
-        let text = read_input_file(path).map_err(|source| ParamsError::Io {
-            file: file.clone(),
-            source,
-        })?;
-        Self::from_toml_str(&text, &file)
+        let text = files::read(FileKind::Vehicle, path)?;
+        Self::from_toml_str(&text, &path.display().to_string())
     }
 
     /// Parses and validates vehicle parameters; `file` names the source in errors.
     pub fn from_toml_str(text: &str, file: &str) -> Result<Self, ParamsError> {
-        let p: VehicleParams = toml::from_str(text).map_err(|e| ParamsError::Parse {
-            file: file.to_string(),
-            message: e.to_string().trim_end().to_string(),
-        })?;
+        let p: VehicleParams = files::parse(FileKind::Vehicle, Path::new(file), text)?;
         p.validate()
-            .map_err(|(field, reason)| ParamsError::Invalid {
-                file: file.to_string(),
-                field,
-                reason,
-            })?;
+            .map_err(|e| FileError::invalid(FileKind::Vehicle, file, e))?;
         Ok(p)
     }
 
@@ -624,19 +517,19 @@ impl VehicleParams {
     }
 
     /// Checks that every value is physically plausible (README's "Vehicle parameter file
-    /// reference" lists the ranges); returns the field and the reason.
+    /// reference" lists the ranges); the error names the field and the reason.
     ///
     /// Every number is checked against its own range first, in the file's order, so a wrong
     /// value is named itself rather than through a quantity derived from it (a gravity of 1e308
     /// is `environment.gravity`, not the tire that makes no sense at the loads it gives). Then
     /// what ties fields together: a < L and the tire curves at the static loads.
-    pub fn validate(&self) -> Result<(), (String, String)> {
+    pub fn validate(&self) -> Result<(), FieldError> {
         for (field, v, (min, max, unit)) in self.ranged_fields() {
             if field == "tire.lateral.pky1" {
                 // Checked on its magnitude; the message shows the value as written.
                 if !(v >= min && v <= max) {
-                    return Err((
-                        field.into(),
+                    return Err(FieldError::new(
+                        field,
                         format!(
                             "its magnitude (the cornering stiffness over F_z0) must be from {} \
                              to {}, got {}",
@@ -652,8 +545,8 @@ impl VehicleParams {
         }
         let g = &self.geometry;
         if g.cg_to_front_axle >= g.wheelbase {
-            return Err((
-                "geometry.cg_to_front_axle".into(),
+            return Err(FieldError::new(
+                "geometry.cg_to_front_axle",
                 format!(
                     "the centre of gravity must lie between the axles: a = {} m must be less than \
                      the wheelbase L = {} m",
@@ -662,8 +555,8 @@ impl VehicleParams {
             ));
         }
         if !(self.environment.road_slope.is_finite() && self.environment.road_slope.abs() < 0.5) {
-            return Err((
-                "environment.road_slope".into(),
+            return Err(FieldError::new(
+                "environment.road_slope",
                 format!(
                     "must be a slope in radians within ±0.5, got {}",
                     self.environment.road_slope
@@ -691,16 +584,16 @@ impl VehicleParams {
             let fz_kn = n / 1000.0;
             let peak = (mf.b1 * fz_kn + mf.b2) * fz_kn;
             if peak.is_nan() || peak <= 0.0 {
-                return Err((
-                    "tire.longitudinal.b1".into(),
+                return Err(FieldError::new(
+                    "tire.longitudinal.b1",
                     format!(
                         "peak longitudinal force (b1 Fz + b2) Fz is not positive at {at} ({n:.0} N)"
                     ),
                 ));
             }
             if peak > MAX_PEAK_FRICTION * n {
-                return Err((
-                    "tire.longitudinal.b2".into(),
+                return Err(FieldError::new(
+                    "tire.longitudinal.b2",
                     format!(
                         "peak longitudinal force (b1 Fz + b2) Fz = {peak:.0} N at {at} ({n:.0} N) \
                          is a friction coefficient above {MAX_PEAK_FRICTION}"
@@ -709,8 +602,8 @@ impl VehicleParams {
             }
             let slope = curves.longitudinal_curve(n).slope();
             if !(slope > 0.0 && slope.is_finite()) {
-                return Err((
-                    "tire.longitudinal.b4".into(),
+                return Err(FieldError::new(
+                    "tire.longitudinal.b4",
                     format!(
                         "longitudinal slip stiffness (b3 Fz² + b4 Fz) e^(−b5 Fz) is not a positive \
                          finite number at {at} ({n:.0} N), got {}",
@@ -721,14 +614,14 @@ impl VehicleParams {
             let df = (n - lat.nominal_load) / lat.nominal_load;
             let mu_y = lat.pdy1 + lat.pdy2 * df;
             if mu_y.is_nan() || mu_y <= 0.0 {
-                return Err((
-                    "tire.lateral.pdy1".into(),
+                return Err(FieldError::new(
+                    "tire.lateral.pdy1",
                     format!("lateral friction pdy1 + pdy2 df is not positive at {at} ({n:.0} N)"),
                 ));
             }
             if mu_y > MAX_PEAK_FRICTION {
-                return Err((
-                    "tire.lateral.pdy1".into(),
+                return Err(FieldError::new(
+                    "tire.lateral.pdy1",
                     format!(
                         "lateral friction pdy1 + pdy2 df = {mu_y:.3} at {at} ({n:.0} N) is above \
                          {MAX_PEAK_FRICTION}"

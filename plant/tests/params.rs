@@ -1,5 +1,6 @@
 //! A malformed or impossible vehicle file gives an error that names the file and the field.
 
+use files::ErrorKind;
 use plant::{ParamsError, VehicleParams};
 
 const THESIS: &str = include_str!("../../vehicles/thesis.toml");
@@ -78,7 +79,7 @@ fn impossible_values_name_the_file_and_field() {
     for (table, key, value, field) in cases {
         let err = load(&with(table, key, value)).unwrap_err();
         let msg = err.to_string();
-        assert!(matches!(err, ParamsError::Invalid { .. }), "{msg}");
+        assert!(matches!(err.kind, ErrorKind::Invalid(_)), "{msg}");
         assert!(
             msg.starts_with("my_car.toml: field `") && msg.contains(field),
             "{table}.{key} = {value}: {msg}"

@@ -3,6 +3,7 @@
 //! non-finite bounds, and the stability check names the parameter and never suggests more
 //! sub-steps than the plant accepts.
 
+use files::{ErrorKind, FieldError};
 use plant::params::{MAX_INPUT_FILE_BYTES, read_input_file};
 use plant::{ModelKind, ParamsError, Plant, PlantConfig, PlantInput, VehicleParams};
 
@@ -73,9 +74,14 @@ fn thesis_with(field: &str, value: &str) -> String {
 
 fn invalid_field(text: &str) -> (String, String) {
     match VehicleParams::from_toml_str(text, "my_car.toml") {
-        Err(e @ ParamsError::Invalid { .. }) => {
+        Err(
+            e @ ParamsError {
+                kind: ErrorKind::Invalid(_),
+                ..
+            },
+        ) => {
             let msg = e.to_string();
-            let ParamsError::Invalid { field, .. } = e else {
+            let ErrorKind::Invalid(FieldError { field, .. }) = e.kind else {
                 unreachable!()
             };
             (field, msg)
@@ -113,8 +119,12 @@ fn every_number_of_a_vehicle_file_has_a_range_and_an_impossible_one_names_its_fi
                 let bad = with_line(text, n, value);
                 match VehicleParams::from_toml_str(&bad, "my_car.toml") {
                     Ok(_) => {}
-                    Err(ParamsError::Invalid {
-                        field: got, reason, ..
+                    Err(ParamsError {
+                        kind:
+                            ErrorKind::Invalid(FieldError {
+                                field: got, reason, ..
+                            }),
+                        ..
                     }) => {
                         let derived = match field.as_str() {
                             // The peak (b1 Fz + b2) Fz is the check of b1.

@@ -2,6 +2,7 @@
 //! limit, and mutated copies of the shipped scenarios, vehicles and controllers either are
 //! refused or run to finite numbers, without a panic.
 
+use files::{ErrorKind, FieldError, FileError};
 use proptest::prelude::*;
 use simulation::scenario::{Scenario, ScenarioError};
 use std::path::{Path, PathBuf};
@@ -28,7 +29,10 @@ fn load(from: &str, to: &str, extra: &str) -> Result<Scenario, ScenarioError> {
 
 fn invalid_field(from: &str, to: &str, extra: &str) -> String {
     match load(from, to, extra) {
-        Err(ScenarioError::Invalid { field, .. }) => field,
+        Err(FileError {
+            kind: ErrorKind::Invalid(FieldError { field, .. }),
+            ..
+        }) => field,
         other => panic!("{from} -> {to} with {extra:?}: expected an invalid field, got {other:?}"),
     }
 }
@@ -156,10 +160,17 @@ fn impossible_vehicles_are_refused_by_their_own_field() {
         assert!(vehicle.contains(from), "{from}");
         let (_dir, result) = with_vehicle(&vehicle.replacen(from, to, 1), EVENT);
         match result {
-            Err(ScenarioError::Vehicle {
-                source: plant::ParamsError::Invalid { field: got, .. },
+            Err(FileError {
+                kind:
+                    ErrorKind::Named {
+                        field: named,
+                        source,
+                    },
                 ..
-            }) => assert_eq!(got, field, "{to}"),
+            }) if named == "vehicle" => match source.kind {
+                ErrorKind::Invalid(FieldError { field: got, .. }) => assert_eq!(got, field, "{to}"),
+                other => panic!("{to}: {other:?}"),
+            },
             other => panic!("{to}: {other:?}"),
         }
     }
@@ -172,7 +183,8 @@ fn every_input_file_is_read_with_a_size_limit() {
     let text = BASE.replace("../vehicles/thesis.toml", "/dev/zero");
     let err = Scenario::from_toml_str(&text, &scenario).unwrap_err();
     assert!(
-        matches!(err, ScenarioError::VehicleUnreadable { .. }),
+        matches!(&err.kind, ErrorKind::Named { field, source }
+            if field == "vehicle" && matches!(source.kind, ErrorKind::Io(_))),
         "{err:?}"
     );
     let msg = err.to_string();

@@ -6,6 +6,7 @@ use super::events::Event;
 use super::field::{FieldError, Range, in_range};
 use crate::step::Secrets;
 use controller::{Chapter, ControllerConfig, ControllerKind, LoadedController};
+use files::ErrorKind;
 use plant::ModelKind;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -74,14 +75,14 @@ pub(crate) fn obstacle(o: Option<Obstacle>) -> Result<Option<Obstacle>, FieldErr
         in_range(&format!("obstacle.{k}"), v, OBSTACLE_COORDINATE)?;
     }
     if o.x_min >= o.x_max {
-        return Err((
-            "obstacle.x_max".into(),
+        return Err(FieldError::new(
+            "obstacle.x_max",
             format!("must be more than x_min ({}), got {}", o.x_min, o.x_max),
         ));
     }
     if o.y_min >= o.y_max {
-        return Err((
-            "obstacle.y_max".into(),
+        return Err(FieldError::new(
+            "obstacle.y_max",
             format!("must be more than y_min ({}), got {}", o.y_min, o.y_max),
         ));
     }
@@ -94,8 +95,8 @@ pub(crate) fn controller(
     base: &Path,
     kind: Option<&str>,
     controller_file: Option<&Path>,
-) -> Result<(ControllerKind, Option<PathBuf>, Option<LoadedController>), FieldError> {
-    let invalid = |field: &str, reason: String| (field.to_string(), reason);
+) -> Result<(ControllerKind, Option<PathBuf>, Option<LoadedController>), ErrorKind> {
+    let invalid = |field: &str, reason: String| ErrorKind::Invalid(FieldError::new(field, reason));
     let kind = match kind {
         None => ControllerKind::None,
         Some(k) => ControllerKind::from_name(k).ok_or_else(|| {
@@ -112,8 +113,10 @@ pub(crate) fn controller(
         None => (None, None),
         Some(p) => {
             let path = base.join(p);
-            let loaded = ControllerConfig::from_file(&path)
-                .map_err(|e| invalid("controller_file", e.to_string()))?;
+            let loaded = ControllerConfig::from_file(&path).map_err(|e| ErrorKind::Named {
+                field: "controller_file".into(),
+                source: Box::new(e),
+            })?;
             (Some(path), Some(loaded))
         }
     };

@@ -53,7 +53,7 @@ pub(crate) fn delay(table: Option<&DelayTable>, step: f64) -> Result<Delay, Fiel
     let steps = |field: &str, v: f64| -> Result<u64, FieldError> {
         let field = format!("delay.{field}");
         if !(v.is_finite() && (0.0..=MAX_DELAY).contains(&v)) {
-            return Err((
+            return Err(FieldError::new(
                 field,
                 format!("must be a delay in seconds from 0 to {MAX_DELAY}, got {v}"),
             ));
@@ -63,7 +63,7 @@ pub(crate) fn delay(table: Option<&DelayTable>, step: f64) -> Result<Delay, Fiel
             return Ok(0);
         }
         controller::config::whole_multiple(v, step).ok_or_else(|| {
-            (
+            FieldError::new(
                 field,
                 format!("{v} s is not a whole number of plant steps of {step} s"),
             )
@@ -83,7 +83,7 @@ pub(crate) fn delay(table: Option<&DelayTable>, step: f64) -> Result<Delay, Fiel
     // The delay lines hold n + j + 1 samples: refuse one the process could not hold, by field.
     use controller::delay_line::check_length;
     let too_long = |field: &str, e: controller::delay_line::DelayLineTooLong| {
-        (
+        FieldError::new(
             format!("delay.{field}"),
             format!("at a step of {step} s, {e}"),
         )

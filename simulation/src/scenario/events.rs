@@ -70,7 +70,10 @@ fn factor(field: String, v: f64) -> Result<f64, FieldError> {
     if v.is_finite() && (0.0..=1.0).contains(&v) {
         Ok(v)
     } else {
-        Err((field, format!("must be a factor in [0, 1], got {v}")))
+        Err(FieldError::new(
+            field,
+            format!("must be a factor in [0, 1], got {v}"),
+        ))
     }
 }
 
@@ -78,7 +81,7 @@ fn grip(field: String, v: f64) -> Result<f64, FieldError> {
     if v.is_finite() && (0.0..=2.0).contains(&v) {
         Ok(v)
     } else {
-        Err((
+        Err(FieldError::new(
             field,
             format!("must be a grip factor in [0, 2] (1 is nominal), got {v}"),
         ))
@@ -91,21 +94,21 @@ pub(crate) fn events(tables: &[EventTable], duration: f64) -> Result<Vec<Event>,
     for (n, t) in tables.iter().enumerate() {
         let f = |k: &str| format!("event[{n}].{k}");
         if !(t.time.is_finite() && t.time >= 0.0 && t.time <= duration) {
-            return Err((
+            return Err(FieldError::new(
                 f("time"),
                 format!("must be within the run, 0 to {duration} s, got {}", t.time),
             ));
         }
         if t.wheels.is_empty() {
-            return Err((
+            return Err(FieldError::new(
                 f("wheels"),
-                "must name at least one wheel (1 FL, 2 FR, 3 RL, 4 RR)".into(),
+                "must name at least one wheel (1 FL, 2 FR, 3 RL, 4 RR)",
             ));
         }
         let mut wheels = [false; WHEELS];
         for &w in &t.wheels {
             if !(1..=4).contains(&w) {
-                return Err((
+                return Err(FieldError::new(
                     f("wheels"),
                     format!("wheels are 1 (front left) to 4 (rear right), got {w}"),
                 ));
@@ -113,7 +116,7 @@ pub(crate) fn events(tables: &[EventTable], duration: f64) -> Result<Vec<Event>,
             wheels[(w - 1) as usize] = true;
         }
         let unused = |k: &str| {
-            Err((
+            Err(FieldError::new(
                 f(k),
                 format!("is not used by kind = \"{}\"; remove it", t.kind),
             ))
@@ -127,13 +130,13 @@ pub(crate) fn events(tables: &[EventTable], duration: f64) -> Result<Vec<Event>,
                     return unused("lateral");
                 }
                 let actuator = t.actuator.ok_or_else(|| {
-                    (
+                    FieldError::new(
                         f("actuator"),
                         "is required: \"steer\", \"torque\" or \"suspension\"".to_string(),
                     )
                 })?;
                 let v = t.factor.ok_or_else(|| {
-                    (
+                    FieldError::new(
                         f("factor"),
                         "is required (1 is healthy, 0.1 is 10 %)".to_string(),
                     )
@@ -152,9 +155,9 @@ pub(crate) fn events(tables: &[EventTable], duration: f64) -> Result<Vec<Event>,
                     return unused("factor");
                 }
                 if t.longitudinal.is_none() && t.lateral.is_none() {
-                    return Err((
+                    return Err(FieldError::new(
                         f("lateral"),
-                        "a grip event needs `longitudinal`, `lateral` or both".into(),
+                        "a grip event needs `longitudinal`, `lateral` or both",
                     ));
                 }
                 EventKind::Grip {
@@ -167,7 +170,7 @@ pub(crate) fn events(tables: &[EventTable], duration: f64) -> Result<Vec<Event>,
                 }
             }
             other => {
-                return Err((
+                return Err(FieldError::new(
                     f("kind"),
                     format!("must be \"effectiveness\" or \"grip\", got \"{other}\""),
                 ));

@@ -57,9 +57,10 @@ use controller::{ControllerKind, DriverRequest};
 use delay::DelayTable;
 use events::EventTable;
 use field::{FieldError, Range, in_range, invalid};
-use plant::params::{read_input_file, shown};
+use files::{ErrorKind, FileError, FileKind};
+use plant::params::shown;
 use plant::plant::MAX_SUB_STEPS;
-use plant::{ModelKind, ParamsError, PlantConfig, TireModel, VehicleParams};
+use plant::{ModelKind, PlantConfig, TireModel, VehicleParams};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -74,58 +75,10 @@ pub const MAX_STEER_DEG: f64 = 45.0;
 /// [`MAX_STEER_DEG`].
 pub const MAX_STEERING_WHEEL_DEG: f64 = 3600.0;
 
-/// Why a scenario file could not be used.
-#[derive(Debug, thiserror::Error)]
-pub enum ScenarioError {
-    /// The scenario file could not be read.
-    #[error("{file}: cannot read the scenario file: {source}")]
-    Io {
-        /// The scenario file, as named by the user.
-        file: String,
-        /// The operating system's reason.
-        source: std::io::Error,
-    },
-    /// Not valid TOML, an unknown or missing key, or a value of the wrong type.
-    #[error("{file}: {message}")]
-    Parse {
-        /// The scenario file, as named by the user.
-        file: String,
-        /// The TOML parser's message, which names the key and shows the line.
-        message: String,
-    },
-    /// A value is out of range or does not fit the rest of the scenario.
-    #[error("{file}: field `{field}`: {reason}")]
-    Invalid {
-        /// The scenario file, as named by the user.
-        file: String,
-        /// The dotted path of the field, as written in the file (`steering.period`,
-        /// `pedal[1].end`).
-        field: String,
-        /// What is wrong and what is allowed.
-        reason: String,
-    },
-    /// The vehicle file named by the scenario cannot be read.
-    #[error(
-        "{file}: field `vehicle`: cannot read the vehicle file {vehicle}: {source} (a relative \
-         path is taken from the scenario file's directory)"
-    )]
-    VehicleUnreadable {
-        /// The scenario file, as named by the user.
-        file: String,
-        /// The vehicle file, resolved against the scenario's directory.
-        vehicle: String,
-        /// The operating system's reason.
-        source: std::io::Error,
-    },
-    /// The vehicle file is not valid; its own error names the vehicle file and its field.
-    #[error("{source} (the vehicle of {file})")]
-    Vehicle {
-        /// The scenario file, as named by the user.
-        file: String,
-        /// The vehicle file's error, which names that file and the field.
-        source: ParamsError,
-    },
-}
+/// Why a scenario file could not be used: the input files' one error ([`files::FileError`], of
+/// kind [`files::FileKind::Scenario`]); a scenario whose vehicle or controller file is not usable
+/// is [`files::ErrorKind::Named`] `vehicle` or `controller_file`, with that file's error.
+pub type ScenarioError = FileError;
 
 /// The scenario file as written; validated into a [`Scenario`].
 #[derive(Debug, Deserialize)]
@@ -328,26 +281,16 @@ impl Scenario {
     /// [`plant::params::MAX_INPUT_FILE_BYTES`]).
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
         let path = path.as_ref();
-        let text = read_input_file(path).map_err(|source| ScenarioError::Io {
-            file: path.display().to_string(),
-            source,
-        })?;
+        let text = files::read(FileKind::Scenario, path)?;
         Self::from_toml_str(&text, path)
     }
 
     /// Parses and validates scenario text; `file` names it in errors, and its directory is the
     /// base of the relative paths inside.
     pub fn from_toml_str(text: &str, file: &Path) -> Result<Self, ScenarioError> {
-        let name = file.display().to_string();
-        let raw: ScenarioFile = toml::from_str(text).map_err(|e| ScenarioError::Parse {
-            file: name.clone(),
-            message: e.to_string().trim_end().to_string(),
-        })?;
-        let invalid = |(field, reason): FieldError| ScenarioError::Invalid {
-            file: name.clone(),
-            field,
-            reason,
-        };
+        let raw: ScenarioFile = files::parse(FileKind::Scenario, file, text)?;
+        let fail = |kind: ErrorKind| FileError::new(FileKind::Scenario, file, kind);
+        let invalid = |e: FieldError| fail(ErrorKind::Invalid(e));
         let base = file.parent().unwrap_or(Path::new(""));
         let vehicle_file = base.join(&raw.vehicle);
         // The scenario's own fields first: the events, the delays and the controller's period
@@ -362,22 +305,10 @@ impl Scenario {
             raw.controller.as_deref(),
             raw.controller_file.as_deref(),
         )
-        .map_err(invalid)?;
+        .map_err(fail)?;
 
-        let vehicle = match VehicleParams::from_file(&vehicle_file) {
-            Ok(v) => v,
-            Err(ParamsError::Io {
-                file: vehicle,
-                source,
-            }) => {
-                return Err(ScenarioError::VehicleUnreadable {
-                    file: name,
-                    vehicle,
-                    source,
-                });
-            }
-            Err(source) => return Err(ScenarioError::Vehicle { file: name, source }),
-        };
+        let vehicle = VehicleParams::from_file(&vehicle_file)
+            .map_err(|source| FileError::named(FileKind::Scenario, file, "vehicle", source))?;
         let mut profiles = checked.profiles;
         if checked.steering_at == SteeringAt::SteeringWheel {
             profiles.steering =
@@ -419,15 +350,18 @@ impl Scenario {
     /// Replaces the scenario's controller (the command line's `--controller`).
     pub fn with_controller(mut self, kind: ControllerKind) -> Result<Self, ScenarioError> {
         if kind != ControllerKind::None && self.closed_loop.loaded.is_none() {
-            return Err(ScenarioError::Invalid {
-                file: self.file.display().to_string(),
-                field: "controller_file".into(),
-                reason: format!(
-                    "--controller {} needs a controller file in the scenario, e.g. \
-                     controller_file = \"../controllers/fourteen_dof.toml\"",
-                    kind.name()
+            return Err(FileError::invalid(
+                FileKind::Scenario,
+                &self.file,
+                invalid(
+                    "controller_file",
+                    format!(
+                        "--controller {} needs a controller file in the scenario, e.g. \
+                         controller_file = \"../controllers/fourteen_dof.toml\"",
+                        kind.name()
+                    ),
                 ),
-            });
+            ));
         }
         self.closed_loop.controller = kind;
         Ok(self)
@@ -456,14 +390,8 @@ impl Scenario {
             actuator_jitter,
             seed,
         };
-        self.closed_loop.delay =
-            delay::delay(Some(&table), self.step).map_err(|(field, reason)| {
-                ScenarioError::Invalid {
-                    file: self.file.display().to_string(),
-                    field,
-                    reason,
-                }
-            })?;
+        self.closed_loop.delay = delay::delay(Some(&table), self.step)
+            .map_err(|e| FileError::invalid(FileKind::Scenario, &self.file, e))?;
         self.modified = Some(if actuator_jitter > 0.0 {
             format!(
                 "delay set to {sensor} s (sensor), {actuator} s (actuator) and up to \
@@ -901,7 +829,10 @@ step = 0.0005
 
     fn invalid_field(extra: &str) -> String {
         match load(extra) {
-            Err(ScenarioError::Invalid { field, .. }) => field,
+            Err(FileError {
+                kind: ErrorKind::Invalid(FieldError { field, .. }),
+                ..
+            }) => field,
             other => panic!("expected an invalid field, got {other:?}"),
         }
     }
@@ -1050,7 +981,11 @@ step = 0.0005
             &format!("{text}tire_model = \"linear\"\n"),
             &scenario_path(),
         );
-        assert!(matches!(err, Err(ScenarioError::Invalid { field, .. }) if field == "tire_model"));
+        assert!(matches!(
+            err,
+            Err(FileError { kind: ErrorKind::Invalid(FieldError { field, .. }), .. })
+                if field == "tire_model"
+        ));
         let text = BASE.replace("fourteen_dof", "linear_fourteen_dof");
         let s = Scenario::from_toml_str(
             &format!("{text}linearization_speed = 12.0\n"),
@@ -1082,7 +1017,10 @@ step = 0.0005
             Scenario::from_toml_str(&format!("{text}[delay]\nsensor = 1.0\n"), &scenario_path())
                 .unwrap_err();
         match &err {
-            ScenarioError::Invalid { field, reason, .. } => {
+            FileError {
+                kind: ErrorKind::Invalid(FieldError { field, reason }),
+                ..
+            } => {
                 assert_eq!(field, "delay.sensor");
                 assert!(reason.contains("use a larger step"), "{reason}");
             }
@@ -1106,7 +1044,13 @@ step = 0.0005
         );
         assert!(msg.contains("colour"), "{msg}");
         let err = Scenario::from_toml_str(&BASE.replace("15.0", "\"fast\""), &scenario_path());
-        assert!(matches!(err, Err(ScenarioError::Parse { .. })));
+        assert!(matches!(
+            err,
+            Err(FileError {
+                kind: ErrorKind::Parse(_),
+                ..
+            })
+        ));
     }
 
     #[test]
@@ -1114,7 +1058,8 @@ step = 0.0005
         let text = BASE.replace("thesis.toml", "nope.toml");
         let err = Scenario::from_toml_str(&text, &scenario_path()).unwrap_err();
         assert!(
-            matches!(err, ScenarioError::VehicleUnreadable { .. }),
+            matches!(&err.kind, ErrorKind::Named { field, source }
+                if field == "vehicle" && matches!(source.kind, ErrorKind::Io(_))),
             "{err:?}"
         );
         assert!(err.to_string().contains("field `vehicle`"), "{err}");

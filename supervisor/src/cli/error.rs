@@ -1,6 +1,5 @@
 //! The one error of the command line, whose message is all the user needs.
 
-use plant::ParamsError;
 use runtime::channel::UnknownWaitStrategy;
 use simulation::run::RunError;
 use simulation::scenario::ScenarioError;
@@ -11,9 +10,6 @@ pub enum CliError {
     /// The tire curve's arguments are not usable.
     #[error("tire: {0}")]
     TireArgs(#[from] crate::tools::tire_curve::TireCurveError),
-    /// The vehicle file of `tire --vehicle` is not usable (the error names the file).
-    #[error(transparent)]
-    Vehicle(#[from] ParamsError),
     /// A command-line value is not usable.
     #[error("{0}")]
     Option(String),
@@ -23,7 +19,8 @@ pub enum CliError {
     /// Standard output could not be written.
     #[error("cannot write to standard output: {0}")]
     Stdout(std::io::Error),
-    /// The scenario file is not usable (the error names the file and the field).
+    /// An input file is not usable: the scenario, or the vehicle file of `tire --vehicle` (the
+    /// error names the file and the field).
     #[error(transparent)]
     Scenario(#[from] ScenarioError),
     /// The run failed (the error says where the partial outputs are).

@@ -197,12 +197,12 @@ fn variants(s: &Scenario, studies: &Studies) -> Result<Vec<(String, Scenario)>, 
                 .as_ref()
                 .map_or(Ok(()), |l| l.model.validate())
         });
-        if let Err((field, reason)) = check {
+        if let Err(e) = check {
             return Err(SensitivityError::Impossible {
                 scenario: s.name.clone(),
                 study: study.clone(),
-                field,
-                reason,
+                field: e.field,
+                reason: e.reason,
             });
         }
     }

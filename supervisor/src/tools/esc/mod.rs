@@ -242,11 +242,7 @@ impl Setup {
         controller: impl Into<ControllerChoice>,
         controller_file: &Path,
     ) -> Result<Self, EscError> {
-        let vehicle =
-            VehicleParams::from_file(vehicle_file).map_err(|source| ScenarioError::Vehicle {
-                file: vehicle_file.display().to_string(),
-                source,
-            })?;
+        let vehicle = VehicleParams::from_file(vehicle_file)?;
         Ok(Self {
             vehicle_file: absolute(vehicle_file),
             vehicle,
