@@ -13,39 +13,16 @@
 //! assert!((p.geometry.b() - 1.446).abs() < 1e-12);
 //! ```
 
+use files::{FieldError, FileError, FileKind};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-/// Why a vehicle parameter file could not be used.
-#[derive(Debug, thiserror::Error)]
-pub enum ParamsError {
-    /// The file could not be read.
-    #[error("{file}: cannot read the vehicle file: {source}")]
-    Io {
-        /// The file named by the user.
-        file: String,
-        /// The operating system's reason.
-        source: std::io::Error,
-    },
-    /// The file is not valid TOML, has an unknown key, a missing key or a value of the wrong type.
-    #[error("{file}: {message}")]
-    Parse {
-        /// The file named by the user.
-        file: String,
-        /// The TOML parser's message, which names the key and shows the line.
-        message: String,
-    },
-    /// A value is physically impossible.
-    #[error("{file}: field `{field}`: {reason}")]
-    Invalid {
-        /// The file named by the user.
-        file: String,
-        /// The dotted path of the field, as written in the file.
-        field: String,
-        /// What is wrong with it and what is allowed.
-        reason: String,
-    },
-}
+// The tire's parameters live with the tire model; a vehicle file names them here.
+pub use crate::tire::{Curvature, LateralMf, LinearTire, LongitudinalMf, Tire};
+
+/// Why a vehicle parameter file could not be used: the input files' one error
+/// ([`files::FileError`], of kind [`files::FileKind::Vehicle`]).
+pub type ParamsError = FileError;
 
 /// All parameters of one vehicle. Units are SI; each field's doc names the thesis' symbol.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -244,101 +221,6 @@ impl Suspension {
     }
 }
 
-/// The tire models: the linear tire (3-DOF, linearized 14-DOF) and the two magic-formula
-/// curves (14-DOF).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Tire {
-    /// Linear tire of the 3-DOF and the linearized 14-DOF model.
-    pub linear: LinearTire,
-    /// Longitudinal magic formula (1989 form, C.4).
-    pub longitudinal: LongitudinalMf,
-    /// Lateral magic formula (MF 5.2 form, C.5).
-    pub lateral: LateralMf,
-}
-
-/// Linear tire: forces proportional to slip and load (2.20, 2.46), saturated in the 3-DOF model.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct LinearTire {
-    /// C_αf: front lateral force per unit load per radian [1/rad] (45000/N_f in C.1).
-    pub front_cornering: f64,
-    /// C_αr: rear lateral force per unit load per radian [1/rad] (37590/N_r in C.1).
-    pub rear_cornering: f64,
-    /// C_λ: longitudinal force per unit load per unit slip [-].
-    pub longitudinal: f64,
-    /// μ: friction coefficient that saturates the 3-DOF model's lateral force at μ N.
-    pub friction: f64,
-}
-
-impl LinearTire {
-    /// C_α of wheel i [1/rad].
-    pub fn cornering(&self, i: usize) -> f64 {
-        if i < 2 {
-            self.front_cornering
-        } else {
-            self.rear_cornering
-        }
-    }
-}
-
-/// Coefficients b0..b12 of the longitudinal magic formula (C.4): F_z in kN, slip in percent.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-#[allow(missing_docs)]
-pub struct LongitudinalMf {
-    pub b0: f64,
-    pub b1: f64,
-    pub b2: f64,
-    pub b3: f64,
-    pub b4: f64,
-    pub b5: f64,
-    pub b6: f64,
-    pub b7: f64,
-    pub b8: f64,
-    pub b9: f64,
-    pub b10: f64,
-    pub b11: f64,
-    pub b12: f64,
-}
-
-/// Coefficients of the lateral magic formula (C.5, MF 5.2 form, camber 0, no shifts).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct LateralMf {
-    /// F_z0: nominal load \[N\].
-    pub nominal_load: f64,
-    /// pcy1: shape factor.
-    pub pcy1: f64,
-    /// pdy1: peak friction at nominal load.
-    pub pdy1: f64,
-    /// pdy2: variation of peak friction with load.
-    pub pdy2: f64,
-    /// pey1: curvature at nominal load (used only with `curvature = "mf52"`).
-    pub pey1: f64,
-    /// pey2: variation of curvature with load (used only with `curvature = "mf52"`).
-    pub pey2: f64,
-    /// pey3: asymmetry of the curvature (used only with `curvature = "mf52"`).
-    pub pey3: f64,
-    /// pky1: maximum cornering stiffness over F_z0 (its magnitude is used).
-    pub pky1: f64,
-    /// pky2: load (over F_z0) at which the cornering stiffness peaks.
-    pub pky2: f64,
-    /// Curvature E: `"zero"` as every thesis curve (C.5 multiplies E by the zero camber), or
-    /// `"mf52"`, E = (pey1 + pey2 df)(1 − pey3 sgn α).
-    pub curvature: Curvature,
-}
-
-/// Which curvature factor E the lateral magic formula uses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Curvature {
-    /// E = 0: the odd curve the thesis plots.
-    Zero,
-    /// MF 5.2's asymmetric curvature.
-    Mf52,
-}
-
 /// Rolling resistance F_r = F_z (f0 + f1 (v/30) + f2 (v/30)⁴) (2.37); C_r for the linear model.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -419,78 +301,8 @@ pub struct LowSpeed {
     pub max_brake_torque: f64,
 }
 
-/// The largest input file (scenario, vehicle, controller) that is read: 1 MiB. The bundled
-/// files are a few kilobytes of TOML; a bigger "file" is the wrong file (`/dev/zero`, a log, a
-/// binary), and reading it whole would only exhaust the memory.
-pub const MAX_INPUT_FILE_BYTES: u64 = 1 << 20;
-
-/// Reads a text input file of at most [`MAX_INPUT_FILE_BYTES`].
-///
-/// The bytes are read through [`std::io::Read::take`], never trusting the file's length: a
-/// character device (`/dev/zero`) or a FIFO reports none and may never end. A file with more than
-/// the limit is refused with [`std::io::ErrorKind::FileTooLarge`], one that is not UTF-8 with
-/// [`std::io::ErrorKind::InvalidData`]; the callers add the file's name.
-pub fn read_input_file(path: &Path) -> std::io::Result<String> {
-    use std::io::Read;
-    let file = std::fs::File::open(path)?;
-    let mut bytes = Vec::new();
-    file.take(MAX_INPUT_FILE_BYTES + 1)
-        .read_to_end(&mut bytes)?;
-    if bytes.len() as u64 > MAX_INPUT_FILE_BYTES {
-        return Err(std::io::Error::new(
-            std::io::ErrorKind::FileTooLarge,
-            format!(
-                "it has more than {MAX_INPUT_FILE_BYTES} bytes, the limit of an input file (1 MiB; \
-                 the bundled files are a few kilobytes of TOML): is it the right file?"
-            ),
-        ));
-    }
-    String::from_utf8(bytes).map_err(|e| {
-        std::io::Error::new(
-            std::io::ErrorKind::InvalidData,
-            format!("it is not UTF-8 text: {e}"),
-        )
-    })
-}
-
-/// A number for a message: plain when it reads well, in exponent form when it is very large or
-/// very small.
-pub fn shown(v: f64) -> String {
-    if v != 0.0 && v.is_finite() && !(1e-3..1e5).contains(&v.abs()) {
-        format!("{v:e}")
-    } else {
-        format!("{v}")
-    }
-}
-
-/// Checks that `v` lies within `min..=max` (NaN never does); the error names `field`, the range
-/// and its unit.
-pub fn in_range(
-    field: &str,
-    v: f64,
-    min: f64,
-    max: f64,
-    unit: &str,
-) -> Result<f64, (String, String)> {
-    if v >= min && v <= max {
-        Ok(v)
-    } else {
-        let unit = if unit.is_empty() {
-            String::new()
-        } else {
-            format!(" {unit}")
-        };
-        Err((
-            field.to_string(),
-            format!(
-                "must be from {} to {}{unit}, got {}",
-                shown(min),
-                shown(max),
-                shown(v)
-            ),
-        ))
-    }
-}
+// How an input file is read and a number checked, shared by the three kinds of file.
+pub use files::{MAX_INPUT_FILE_BYTES, in_range, read_input_file, shown};
 
 /// The plausible range of a physical quantity: inclusive bounds and the unit, for messages.
 type Range = (f64, f64, &'static str);
@@ -579,26 +391,15 @@ impl VehicleParams {
     /// Reads and validates a vehicle file (at most [`MAX_INPUT_FILE_BYTES`]).
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self, ParamsError> {
         let path = path.as_ref();
-        let file = path.display().to_string();
-        let text = read_input_file(path).map_err(|source| ParamsError::Io {
-            file: file.clone(),
-            source,
-        })?;
-        Self::from_toml_str(&text, &file)
+        let text = files::read(FileKind::Vehicle, path)?;
+        Self::from_toml_str(&text, &path.display().to_string())
     }
 
     /// Parses and validates vehicle parameters; `file` names the source in errors.
     pub fn from_toml_str(text: &str, file: &str) -> Result<Self, ParamsError> {
-        let p: VehicleParams = toml::from_str(text).map_err(|e| ParamsError::Parse {
-            file: file.to_string(),
-            message: e.to_string().trim_end().to_string(),
-        })?;
+        let p: VehicleParams = files::parse(FileKind::Vehicle, Path::new(file), text)?;
         p.validate()
-            .map_err(|(field, reason)| ParamsError::Invalid {
-                file: file.to_string(),
-                field,
-                reason,
-            })?;
+            .map_err(|e| FileError::invalid(FileKind::Vehicle, file, e))?;
         Ok(p)
     }
 
@@ -716,19 +517,19 @@ impl VehicleParams {
     }
 
     /// Checks that every value is physically plausible (README's "Vehicle parameter file
-    /// reference" lists the ranges); returns the field and the reason.
+    /// reference" lists the ranges); the error names the field and the reason.
     ///
     /// Every number is checked against its own range first, in the file's order, so a wrong
     /// value is named itself rather than through a quantity derived from it (a gravity of 1e308
     /// is `environment.gravity`, not the tire that makes no sense at the loads it gives). Then
     /// what ties fields together: a < L and the tire curves at the static loads.
-    pub fn validate(&self) -> Result<(), (String, String)> {
+    pub fn validate(&self) -> Result<(), FieldError> {
         for (field, v, (min, max, unit)) in self.ranged_fields() {
             if field == "tire.lateral.pky1" {
                 // Checked on its magnitude; the message shows the value as written.
                 if !(v >= min && v <= max) {
-                    return Err((
-                        field.into(),
+                    return Err(FieldError::new(
+                        field,
                         format!(
                             "its magnitude (the cornering stiffness over F_z0) must be from {} \
                              to {}, got {}",
@@ -744,8 +545,8 @@ impl VehicleParams {
         }
         let g = &self.geometry;
         if g.cg_to_front_axle >= g.wheelbase {
-            return Err((
-                "geometry.cg_to_front_axle".into(),
+            return Err(FieldError::new(
+                "geometry.cg_to_front_axle",
                 format!(
                     "the centre of gravity must lie between the axles: a = {} m must be less than \
                      the wheelbase L = {} m",
@@ -754,8 +555,8 @@ impl VehicleParams {
             ));
         }
         if !(self.environment.road_slope.is_finite() && self.environment.road_slope.abs() < 0.5) {
-            return Err((
-                "environment.road_slope".into(),
+            return Err(FieldError::new(
+                "environment.road_slope",
                 format!(
                     "must be a slope in radians within ±0.5, got {}",
                     self.environment.road_slope
@@ -783,16 +584,16 @@ impl VehicleParams {
             let fz_kn = n / 1000.0;
             let peak = (mf.b1 * fz_kn + mf.b2) * fz_kn;
             if peak.is_nan() || peak <= 0.0 {
-                return Err((
-                    "tire.longitudinal.b1".into(),
+                return Err(FieldError::new(
+                    "tire.longitudinal.b1",
                     format!(
                         "peak longitudinal force (b1 Fz + b2) Fz is not positive at {at} ({n:.0} N)"
                     ),
                 ));
             }
             if peak > MAX_PEAK_FRICTION * n {
-                return Err((
-                    "tire.longitudinal.b2".into(),
+                return Err(FieldError::new(
+                    "tire.longitudinal.b2",
                     format!(
                         "peak longitudinal force (b1 Fz + b2) Fz = {peak:.0} N at {at} ({n:.0} N) \
                          is a friction coefficient above {MAX_PEAK_FRICTION}"
@@ -801,8 +602,8 @@ impl VehicleParams {
             }
             let slope = curves.longitudinal_curve(n).slope();
             if !(slope > 0.0 && slope.is_finite()) {
-                return Err((
-                    "tire.longitudinal.b4".into(),
+                return Err(FieldError::new(
+                    "tire.longitudinal.b4",
                     format!(
                         "longitudinal slip stiffness (b3 Fz² + b4 Fz) e^(−b5 Fz) is not a positive \
                          finite number at {at} ({n:.0} N), got {}",
@@ -813,14 +614,14 @@ impl VehicleParams {
             let df = (n - lat.nominal_load) / lat.nominal_load;
             let mu_y = lat.pdy1 + lat.pdy2 * df;
             if mu_y.is_nan() || mu_y <= 0.0 {
-                return Err((
-                    "tire.lateral.pdy1".into(),
+                return Err(FieldError::new(
+                    "tire.lateral.pdy1",
                     format!("lateral friction pdy1 + pdy2 df is not positive at {at} ({n:.0} N)"),
                 ));
             }
             if mu_y > MAX_PEAK_FRICTION {
-                return Err((
-                    "tire.lateral.pdy1".into(),
+                return Err(FieldError::new(
+                    "tire.lateral.pdy1",
                     format!(
                         "lateral friction pdy1 + pdy2 df = {mu_y:.3} at {at} ({n:.0} N) is above \
                          {MAX_PEAK_FRICTION}"

@@ -240,7 +240,8 @@ pub fn run_stepper(
 /// Why the loop stopped before its end: the error the run returns, and its message for the
 /// summary (a step's own message, or the error's text).
 struct Stop {
-    error: RunError,
+    /// Boxed: a `Result<(), Stop>` is returned at every step.
+    error: Box<RunError>,
     message: String,
 }
 
@@ -250,7 +251,7 @@ impl Stop {
         let error = error.into();
         Self {
             message: error.to_string(),
-            error,
+            error: Box::new(error),
         }
     }
 }
@@ -384,13 +385,9 @@ impl<'o> Recorder<'o> {
         row: &LoopRow,
         failure: &mut Option<Stop>,
     ) -> u64 {
-        let trace_failed = matches!(
-            failure,
-            Some(Stop {
-                error: RunError::Record(_),
-                ..
-            })
-        );
+        let trace_failed = failure
+            .as_ref()
+            .is_some_and(|f| matches!(*f.error, RunError::Record(_)));
         if failure.is_some() && !trace_failed && self.recorded != Some(done) {
             // A write error here is reported by the flush below, or drowned by the step error.
             let _ = self.row(done, truth, row);
@@ -504,13 +501,13 @@ impl<'a> Loop<'a> {
     /// A failed step, named by the step (a plant's message names it already).
     fn step_failed(&self, message: String) -> Stop {
         Stop {
-            error: RunError::Step {
+            error: Box::new(RunError::Step {
                 file: self.scenario.file.display().to_string(),
                 message: message.clone(),
                 rows: 0,
                 trace: self.out_dir.join(TRACE_FILE).display().to_string(),
                 summary: self.out_dir.join(SUMMARY_FILE).display().to_string(),
-            },
+            }),
             message,
         }
     }
@@ -655,10 +652,10 @@ fn finish(
     );
     match (failure, written) {
         (Some(mut stop), _) => {
-            if let RunError::Step { rows: r, .. } = &mut stop.error {
+            if let RunError::Step { rows: r, .. } = stop.error.as_mut() {
                 *r = rows;
             }
-            Err(stop.error)
+            Err(*stop.error)
         }
         (None, Err(e)) => Err(e.into()),
         (None, Ok(())) => Ok(RunReport {

@@ -1,6 +1,5 @@
 //! The one error of the command line, whose message is all the user needs.
 
-use plant::ParamsError;
 use simulation::run::RunError;
 use simulation::scenario::ScenarioError;
 
@@ -10,16 +9,14 @@ pub enum CliError {
     /// The tire curve's arguments are not usable.
     #[error("tire: {0}")]
     TireArgs(#[from] crate::tools::tire_curve::TireCurveError),
-    /// The vehicle file of `tire --vehicle` is not usable (the error names the file).
-    #[error(transparent)]
-    Vehicle(#[from] ParamsError),
     /// A command-line value is not usable.
     #[error("{0}")]
     Option(String),
     /// Standard output could not be written.
     #[error("cannot write to standard output: {0}")]
     Stdout(std::io::Error),
-    /// The scenario file is not usable (the error names the file and the field).
+    /// An input file is not usable: the scenario, or the vehicle file of `tire --vehicle` (the
+    /// error names the file and the field).
     #[error(transparent)]
     Scenario(#[from] ScenarioError),
     /// The run failed (the error says where the partial outputs are).
