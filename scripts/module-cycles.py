@@ -5,7 +5,8 @@ A module depends on another when its file names a path into it (`crate::a::b`, `
 `self::x`, or `child::x` for a child module, in a `use` or inline); a module's own `mod`
 declarations are not dependencies, but a parent that uses (or re-exports) a child's items
 depends on it, so a child that uses its parent's items closes a cycle, and so do two sibling
-files that use each other's items. Paths inside an inline module (`mod tests { use super::*; }`)
+files that use each other's items (`#[cfg(test)]` modules left out: test code may reach up).
+Paths inside an inline module (`mod tests { use super::*; }`)
 are read from that module, so a file's tests naming the file are no dependency. Comments,
 strings and char literals are removed by one scan before paths are read. Cycles between crates
 the compiler refuses; this checks the modules inside each crate. Exit 1 when a cycle exists,
@@ -94,7 +95,10 @@ def scopes(text, here):
             depth -= text[j] == "}"
             j += 1
         rest.append(text[pos : m.start()])
-        out += scopes(text[m.end() : j - 1], here + (m.group(1),))
+        # A test module may reach into its file's parents (a command's parse test builds the
+        # whole command line): test code is not part of the modules' import structure.
+        if not re.search(r"#\[cfg\(test\)\]\s*$", text[pos : m.start()]):
+            out += scopes(text[m.end() : j - 1], here + (m.group(1),))
         pos = j
     rest.append(text[pos:])
     return [("".join(rest), here)] + out

@@ -199,9 +199,9 @@ pub fn run_without_binary(scenario: &Scenario, out_dir: &Path) -> Result<RunRepo
 /// The run loop: runs `scenario` with `stepper` under `controls`, shows every recorded row to
 /// `observer`, and writes the outputs into `out_dir`.
 ///
-/// The loop is four parts: the [`Recorder`] owns every output (trace, trace.bin, command log,
-/// extremes, the observer), the [`Pacer`] holds the loop for pause and pace, [`Loop::step`] is
-/// one step that returns `Err(Stop)` to end the run, and [`finish`] writes the summary and the
+/// The loop is four parts: the `Recorder` owns every output (trace, trace.bin, command log,
+/// extremes, the observer), the `Pacer` holds the loop for pause and pace, `Loop::step` is
+/// one step that returns `Err(Stop)` to end the run, and `finish` writes the summary and the
 /// timing and decides which failure the run reports (the first, but for a summary that is not
 /// finite, which makes a completed run a failed one).
 pub fn run_stepper(
