@@ -519,4 +519,26 @@ mod tests {
         assert_eq!(row.first_non_finite().unwrap().0, "alloc_torque_2");
         assert!(first_non_finite_truth(&TruthState::default()).is_none());
     }
+
+    // The file formats' page documents every column: an entry added here without a line there
+    // fails (a per-wheel group is named by its first column, `<name>_1`).
+    #[test]
+    fn every_column_is_documented() {
+        let doc = std::fs::read_to_string(
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/file-formats.md"),
+        )
+        .unwrap();
+        let names = truth_columns()
+            .map(|c| (c.name, c.per_wheel))
+            .chain(LOOP.iter().map(|c| (c.name, c.per_wheel)))
+            .chain([(COMMAND_DELAY_COLUMN, false)]);
+        for (name, per_wheel) in names {
+            let shown = if per_wheel {
+                format!("`{name}_1`")
+            } else {
+                format!("`{name}`")
+            };
+            assert!(doc.contains(&shown), "docs/file-formats.md does not name {shown}");
+        }
+    }
 }
