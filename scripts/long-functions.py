@@ -8,6 +8,11 @@ may be allowed by a `// long-function: <reason>` comment on the line before its 
 
     python3 scripts/long-functions.py            # report, exit 1 if any
     python3 scripts/long-functions.py --limit 100
+    python3 scripts/long-functions.py --allow scripts/long-functions.allow   # CI: a ratchet
+
+`--allow` names a file of `path fn` lines still to be split: those are reported but do not fail,
+and a listed function that is no longer long fails until its line is removed (the list only
+shrinks).
 """
 import os, re, sys
 
@@ -91,6 +96,12 @@ def main():
     limit = 120
     if "--limit" in sys.argv:
         limit = int(sys.argv[sys.argv.index("--limit") + 1])
+    to_split = set()
+    if "--allow" in sys.argv:
+        for line in open(sys.argv[sys.argv.index("--allow") + 1]):
+            line = line.split("#")[0].strip()
+            if line:
+                to_split.add(tuple(line.split()))
     long = []
     for dirpath, dirs, files in os.walk(ROOT):
         dirs[:] = [d for d in dirs if d not in SKIP_DIRS and not d.startswith(".")]
@@ -100,12 +111,18 @@ def main():
                 for name, start, length, allowed in functions(path):
                     if length > limit and not allowed:
                         long.append((length, os.path.relpath(path, ROOT), start, name))
+    failed = False
     for length, path, start, name in sorted(long, reverse=True):
-        print(f"{path}:{start}: fn {name} is {length} lines")
+        listed = (path, name) in to_split
+        failed |= not listed
+        note = " (listed, still to split)" if listed else ""
+        print(f"{path}:{start}: fn {name} is {length} lines{note}")
+    for path, name in sorted(to_split - {(p, n) for _, p, _, n in long}):
+        print(f"{path}: fn {name} is listed but no longer over {limit} lines: remove its line")
+        failed = True
     if long:
         print(f"{len(long)} non-test functions over {limit} lines", file=sys.stderr)
-        return 1
-    return 0
+    return 1 if failed else 0
 
 
 if __name__ == "__main__":

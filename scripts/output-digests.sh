@@ -14,8 +14,16 @@ cd "$(dirname "$0")/.."
 mode="${1:-check}"
 digests=docs/output-digests.sha256
 
-cargo build --release -q -p supervisor
-bin=target/release/supervisor
+# PROFILE=dev checks with the test build's binary (CI: the same bits as a release build, the
+# models' arithmetic being the same IEEE operations at every optimisation level; one build less).
+profile="${PROFILE:-release}"
+if [ "$profile" = release ]; then
+  cargo build --release -q -p supervisor
+  bin=target/release/supervisor
+else
+  cargo build -q -p supervisor
+  bin=target/debug/supervisor
+fi
 tmp="$(mktemp -d)"
 sums="$(mktemp)"
 trap 'rm -rf "$tmp" "$sums"' EXIT
