@@ -615,78 +615,211 @@ struct Mode {
 /// changes nothing a plant it accepts computes. Each refusal quotes the mode's rate as the
 /// parameters give it, with their values, so that the one out of place shows.
 fn check_stability(p: &VehicleParams, c: &PlantConfig, h: f64) -> Result<(), PlantBuildError> {
-    let max_static = p.static_loads().iter().fold(0.0_f64, |a, &b| a.max(b));
-    // Braking or cornering moves load onto a wheel: check at 1.25 times the largest static load.
-    let load = 1.25 * max_static;
-    let r = p.geometry.wheel_radius;
-    let iw = p.inertia.wheel;
-    let mf = MagicFormula::new(&p.tire);
-    let magic = c.model == ModelKind::FourteenDof && c.tire_model == TireModel::MagicFormula;
-    let (kx, ky) = if magic {
-        (
-            mf.longitudinal_curve(load).slope(),
-            mf.lateral_curve(load).slope(),
-        )
-    } else {
-        (
-            p.tire.linear.longitudinal * load,
-            p.tire
-                .linear
-                .front_cornering
-                .max(p.tire.linear.rear_cornering)
-                * load,
-        )
-    };
-    let (kx_from, ky_from) = if magic {
-        (
-            "tire.longitudinal.b3, b4, b5",
-            "tire.lateral.pky1, pky2, pcy1",
-        )
-    } else {
-        (
-            "tire.linear.longitudinal",
-            "tire.linear.front_cornering, rear_cornering",
-        )
-    };
-    let at_load = format!("{} N", approx(load));
+    let tires = SlipStiffness::new(p, c);
+    let mut modes = model_modes(p, c, &tires);
+    if matches!(
+        c.model,
+        ModelKind::FourteenDof | ModelKind::LinearFourteenDof
+    ) {
+        modes.extend(body_modes(p));
+    }
+    for mode in modes {
+        check_mode(mode, h, c.step)?;
+    }
+    Ok(())
+}
+
+/// The tires' slip stiffnesses the stiff modes are checked at, and where they come from: K_x
+/// and K_y at 1.25 times the largest static load (braking or cornering moves load onto a
+/// wheel), from the magic formula's slopes at zero slip when the 14-DOF model uses it, else
+/// from the linear tire.
+struct SlipStiffness {
+    /// The load \[N\], as the messages quote it.
+    at_load: String,
+    /// K_x \[N\].
+    kx: f64,
+    /// K_y [N/rad] (the larger axle's).
+    ky: f64,
+    /// The parameters K_x comes from.
+    kx_from: &'static str,
+    /// The parameters K_y comes from.
+    ky_from: &'static str,
+}
+
+impl SlipStiffness {
+    fn new(p: &VehicleParams, c: &PlantConfig) -> Self {
+        let max_static = p.static_loads().iter().fold(0.0_f64, |a, &b| a.max(b));
+        // Braking or cornering moves load onto a wheel: check at 1.25 times the largest static
+        // load.
+        let load = 1.25 * max_static;
+        let mf = MagicFormula::new(&p.tire);
+        let magic = c.model == ModelKind::FourteenDof && c.tire_model == TireModel::MagicFormula;
+        let (kx, ky) = if magic {
+            (
+                mf.longitudinal_curve(load).slope(),
+                mf.lateral_curve(load).slope(),
+            )
+        } else {
+            (
+                p.tire.linear.longitudinal * load,
+                p.tire
+                    .linear
+                    .front_cornering
+                    .max(p.tire.linear.rear_cornering)
+                    * load,
+            )
+        };
+        let (kx_from, ky_from) = if magic {
+            (
+                "tire.longitudinal.b3, b4, b5",
+                "tire.lateral.pky1, pky2, pcy1",
+            )
+        } else {
+            (
+                "tire.linear.longitudinal",
+                "tire.linear.front_cornering, rear_cornering",
+            )
+        };
+        Self {
+            at_load: format!("{} N", approx(load)),
+            kx,
+            ky,
+            kx_from,
+            ky_from,
+        }
+    }
+}
+
+/// The model's own stiff modes, in the order they are checked: for the 14-DOF models the wheel
+/// spin (the nonlinear model's slips divide by their low-speed floors, the linear model's by
+/// V_0), the lateral and yaw dynamics and the wheel hop; for the 3-DOF models the lateral and
+/// yaw dynamics (the sprung mass alone).
+fn model_modes(p: &VehicleParams, c: &PlantConfig, tires: &SlipStiffness) -> Vec<Mode> {
     let low = &p.low_speed;
-    let a = p.geometry.a().max(p.b());
+    let (r, iw, kx) = (p.geometry.wheel_radius, p.inertia.wheel, tires.kx);
+    // The linear models' slips divide by V_0 where the nonlinear ones divide by their floors.
+    let v0 = c
+        .linearization_speed
+        .unwrap_or(c.initial_speed)
+        .abs()
+        .max(1e-3);
+    let total = ("mass.sprung + 4 mass.unsprung", p.total_mass());
+    match c.model {
+        ModelKind::FourteenDof => {
+            let slip = r * r * kx / (iw * low.slip_speed);
+            let brake = low.max_brake_torque / (iw * low.wheel_speed);
+            vec![
+                Mode {
+                    name: "wheel slip and brake dynamics at standstill",
+                    rate: slip + brake,
+                    remedy: wheel_spin_remedy(
+                        p,
+                        tires,
+                        slip,
+                        brake,
+                        ("low_speed.slip_speed", low.slip_speed),
+                    ),
+                },
+                lateral_mode(
+                    p,
+                    tires,
+                    "lateral tire dynamics at standstill",
+                    ("low_speed.slip_angle_speed", low.slip_angle_speed),
+                    total,
+                ),
+                wheel_hop(p),
+            ]
+        }
+        ModelKind::ThreeDof => vec![lateral_mode(
+            p,
+            tires,
+            "lateral tire dynamics at standstill",
+            ("low_speed.slip_angle_speed", low.slip_angle_speed),
+            ("mass.sprung", p.mass.sprung),
+        )],
+        ModelKind::LinearFourteenDof => {
+            let slip = r * r * kx / (iw * v0);
+            vec![
+                Mode {
+                    name: "linear wheel slip dynamics, R² C_λ N/(I_w V_0)",
+                    rate: slip,
+                    remedy: wheel_spin_remedy(p, tires, slip, 0.0, ("the linearization speed", v0)),
+                },
+                lateral_mode(
+                    p,
+                    tires,
+                    "linear lateral dynamics",
+                    ("the linearization speed", v0),
+                    total,
+                ),
+                wheel_hop(p),
+            ]
+        }
+        ModelKind::LinearThreeDof => vec![lateral_mode(
+            p,
+            tires,
+            "linear lateral dynamics",
+            ("the linearization speed", v0),
+            ("mass.sprung", p.mass.sprung),
+        )],
+    }
+}
+
+/// What the wheel's spin, λ = R² K_x/(I_w v) + T_b/(I_w ω_ε), takes from the parameters: the
+/// slip part `slip` at the speed `speed` (its name and value) and the brake part `brake`
+/// (none when 0), with the values, and which to move.
+fn wheel_spin_remedy(
+    p: &VehicleParams,
+    tires: &SlipStiffness,
+    slip: f64,
+    brake: f64,
+    speed: (&str, f64),
+) -> String {
+    let low = &p.low_speed;
+    let SlipStiffness {
+        at_load,
+        kx,
+        kx_from,
+        ..
+    } = tires;
+    let (speed_name, v) = speed;
+    let brake_part = if brake > 0.0 {
+        format!(
+            " + T_b/(I_w ω_ε) = {} (low_speed.max_brake_torque = {} N m, \
+             low_speed.wheel_speed = {} rad/s)",
+            approx(brake),
+            approx(low.max_brake_torque),
+            approx(low.wheel_speed)
+        )
+    } else {
+        String::new()
+    };
+    let lower = if brake > slip {
+        "low_speed.max_brake_torque, or raise low_speed.wheel_speed"
+    } else {
+        "the slip stiffness"
+    };
+    format!(
+        "λ = R² K_x/(I_w v) = {} (K_x = {} N at {at_load} from {kx_from}, \
+         geometry.wheel_radius = {} m, {speed_name} = {} m/s){brake_part}, with \
+         inertia.wheel = {} kg m²: raise inertia.wheel or {speed_name}, or lower {lower}",
+        approx(slip),
+        approx(*kx),
+        approx(p.geometry.wheel_radius),
+        approx(v),
+        approx(p.inertia.wheel)
+    )
+}
+
+/// The wheel hop: the unsprung mass between the tire and the suspension (the stiffer axle's
+/// tire, spring and damper). An undamped oscillator is stable for h ω < 2.83; the real-axis
+/// margin is stricter.
+fn wheel_hop(p: &VehicleParams) -> Mode {
     let s = &p.suspension;
     let ku = s.front_tire_stiffness.max(s.rear_tire_stiffness);
     let ks = s.front_spring.max(s.rear_spring);
     let cs = s.front_damper.max(s.rear_damper);
-    // The wheel's spin: λ = R² K_x/(I_w v) + T_b/(I_w ω_ε).
-    let wheel_spin = |slip: f64, brake: f64, speed: (&str, f64)| {
-        let (speed_name, v) = speed;
-        let brake_part = if brake > 0.0 {
-            format!(
-                " + T_b/(I_w ω_ε) = {} (low_speed.max_brake_torque = {} N m, \
-                 low_speed.wheel_speed = {} rad/s)",
-                approx(brake),
-                approx(low.max_brake_torque),
-                approx(low.wheel_speed)
-            )
-        } else {
-            String::new()
-        };
-        let lower = if brake > slip {
-            "low_speed.max_brake_torque, or raise low_speed.wheel_speed"
-        } else {
-            "the slip stiffness"
-        };
-        format!(
-            "λ = R² K_x/(I_w v) = {} (K_x = {} N at {at_load} from {kx_from}, \
-             geometry.wheel_radius = {} m, {speed_name} = {} m/s){brake_part}, with \
-             inertia.wheel = {} kg m²: raise inertia.wheel or {speed_name}, or lower {lower}",
-            approx(slip),
-            approx(kx),
-            approx(r),
-            approx(v),
-            approx(iw)
-        )
-    };
-    // An undamped oscillator is stable for h ω < 2.83; the real-axis margin is stricter.
-    let wheel_hop = Mode {
+    Mode {
         name: "wheel hop",
         rate: oscillator_rate(ku + ks, cs, p.mass.unsprung),
         remedy: format!(
@@ -698,149 +831,124 @@ fn check_stability(p: &VehicleParams, c: &PlantConfig, h: f64) -> Result<(), Pla
             approx(ks),
             approx(cs)
         ),
-    };
-    // The body on its springs and dampers (the wheels held): heave, pitch and roll.
-    let body = |name: &'static str, inertia: (&str, f64, &str), arm2: [f64; 2]| {
-        let k = 2.0 * (s.front_spring * arm2[0] + s.rear_spring * arm2[1]);
-        let d = 2.0 * (s.front_damper * arm2[0] + s.rear_damper * arm2[1]);
-        let (field, value, unit) = inertia;
-        let by = if 0.5 * d / value > (k / value).sqrt() {
-            "dampers"
-        } else {
-            "springs"
-        };
-        Mode {
-            name,
-            rate: oscillator_rate(k, d, value),
-            remedy: format!(
-                "{field} = {} {unit} on the suspension's {by} (springs {} and {} N/m, dampers \
-                 {} and {} N s/m): raise {field}, or lower the suspension's {by}",
-                approx(value),
-                approx(s.front_spring),
-                approx(s.rear_spring),
-                approx(s.front_damper),
-                approx(s.rear_damper)
-            ),
-        }
-    };
-    let (fa, rb, half_track) = (p.geometry.a(), p.b(), 0.5 * p.geometry.track);
-    let body_modes = || {
-        [
-            body(
-                "body heave",
-                ("mass.sprung", p.mass.sprung, "kg"),
-                [1.0, 1.0],
-            ),
-            body(
-                "body pitch",
-                ("inertia.pitch", p.inertia.pitch, "kg m²"),
-                [fa * fa, rb * rb],
-            ),
-            body(
-                "body roll",
-                ("inertia.roll", p.inertia.roll, "kg m²"),
-                [half_track * half_track, half_track * half_track],
-            ),
-        ]
-    };
-    // The lateral and yaw dynamics: λ = 4 K_y/v (1/m + a²/I_z).
-    let lateral = |name: &'static str, speed: (&str, f64), mass: (&str, f64)| {
-        let ((speed_name, v), (mass_name, m)) = (speed, mass);
-        let rate = 4.0 * ky / v * (1.0 / m + a * a / p.inertia.yaw);
-        let raise = if 1.0 / m >= a * a / p.inertia.yaw {
-            mass_name
-        } else {
-            "inertia.yaw"
-        };
-        Mode {
-            name,
-            rate,
-            remedy: format!(
-                "λ = 4 K_y/v (1/m + a²/I_z) with K_y = {} N/rad at {at_load} from {ky_from}, v = \
-                 {speed_name} = {} m/s, m = {mass_name} = {} kg, a = {} m (the longer of a and \
-                 b) and inertia.yaw = {} kg m²: raise {speed_name} or {raise}, or lower the \
-                 cornering stiffness",
-                approx(ky),
-                approx(v),
-                approx(m),
-                approx(a),
-                approx(p.inertia.yaw)
-            ),
-        }
-    };
-    // The linear models' slips divide by V_0 where the nonlinear ones divide by their floors.
-    let v0 = c
-        .linearization_speed
-        .unwrap_or(c.initial_speed)
-        .abs()
-        .max(1e-3);
-    let total = ("mass.sprung + 4 mass.unsprung", p.total_mass());
-    let mut modes: Vec<Mode> = match c.model {
-        ModelKind::FourteenDof => {
-            let slip = r * r * kx / (iw * low.slip_speed);
-            let brake = low.max_brake_torque / (iw * low.wheel_speed);
-            vec![
-                Mode {
-                    name: "wheel slip and brake dynamics at standstill",
-                    rate: slip + brake,
-                    remedy: wheel_spin(slip, brake, ("low_speed.slip_speed", low.slip_speed)),
-                },
-                lateral(
-                    "lateral tire dynamics at standstill",
-                    ("low_speed.slip_angle_speed", low.slip_angle_speed),
-                    total,
-                ),
-                wheel_hop,
-            ]
-        }
-        ModelKind::ThreeDof => vec![lateral(
-            "lateral tire dynamics at standstill",
-            ("low_speed.slip_angle_speed", low.slip_angle_speed),
-            ("mass.sprung", p.mass.sprung),
-        )],
-        ModelKind::LinearFourteenDof => {
-            let slip = r * r * kx / (iw * v0);
-            vec![
-                Mode {
-                    name: "linear wheel slip dynamics, R² C_λ N/(I_w V_0)",
-                    rate: slip,
-                    remedy: wheel_spin(slip, 0.0, ("the linearization speed", v0)),
-                },
-                lateral(
-                    "linear lateral dynamics",
-                    ("the linearization speed", v0),
-                    total,
-                ),
-                wheel_hop,
-            ]
-        }
-        ModelKind::LinearThreeDof => vec![lateral(
-            "linear lateral dynamics",
-            ("the linearization speed", v0),
-            ("mass.sprung", p.mass.sprung),
-        )],
-    };
-    if matches!(
-        c.model,
-        ModelKind::FourteenDof | ModelKind::LinearFourteenDof
-    ) {
-        modes.extend(body_modes());
     }
-    for mode in modes {
-        let product = h * mode.rate;
-        // A rate that is not a number is refused too.
-        if product.is_nan() || product > RK4_REAL_LIMIT {
-            let needed = (c.step * mode.rate / RK4_REAL_LIMIT).ceil();
-            return Err(PlantBuildError::Unstable {
-                sub_step_s: h,
-                mode: mode.name,
-                rate: mode.rate,
-                product,
-                limit: RK4_REAL_LIMIT,
-                needed: (needed <= f64::from(MAX_SUB_STEPS)).then_some(needed as u32),
-                remedy: mode.remedy,
-            });
-        }
+}
+
+/// The body on its springs and dampers (the wheels held): heave, pitch and roll, in that order.
+fn body_modes(p: &VehicleParams) -> [Mode; 3] {
+    let (fa, rb, half_track) = (p.geometry.a(), p.b(), 0.5 * p.geometry.track);
+    [
+        body_mode(
+            p,
+            "body heave",
+            ("mass.sprung", p.mass.sprung, "kg"),
+            [1.0, 1.0],
+        ),
+        body_mode(
+            p,
+            "body pitch",
+            ("inertia.pitch", p.inertia.pitch, "kg m²"),
+            [fa * fa, rb * rb],
+        ),
+        body_mode(
+            p,
+            "body roll",
+            ("inertia.roll", p.inertia.roll, "kg m²"),
+            [half_track * half_track, half_track * half_track],
+        ),
+    ]
+}
+
+/// One mode of the body on the suspension: `inertia` (its field, value and unit) on the
+/// springs and dampers of both axles, each pair's weighted by its squared arm `arm2` (front,
+/// rear).
+fn body_mode(
+    p: &VehicleParams,
+    name: &'static str,
+    inertia: (&str, f64, &str),
+    arm2: [f64; 2],
+) -> Mode {
+    let s = &p.suspension;
+    let k = 2.0 * (s.front_spring * arm2[0] + s.rear_spring * arm2[1]);
+    let d = 2.0 * (s.front_damper * arm2[0] + s.rear_damper * arm2[1]);
+    let (field, value, unit) = inertia;
+    let by = if 0.5 * d / value > (k / value).sqrt() {
+        "dampers"
+    } else {
+        "springs"
+    };
+    Mode {
+        name,
+        rate: oscillator_rate(k, d, value),
+        remedy: format!(
+            "{field} = {} {unit} on the suspension's {by} (springs {} and {} N/m, dampers \
+             {} and {} N s/m): raise {field}, or lower the suspension's {by}",
+            approx(value),
+            approx(s.front_spring),
+            approx(s.rear_spring),
+            approx(s.front_damper),
+            approx(s.rear_damper)
+        ),
+    }
+}
+
+/// The lateral and yaw dynamics at the speed `speed` with the mass `mass` (each its name and
+/// value): λ = 4 K_y/v (1/m + a²/I_z), a the longer of a and b.
+fn lateral_mode(
+    p: &VehicleParams,
+    tires: &SlipStiffness,
+    name: &'static str,
+    speed: (&str, f64),
+    mass: (&str, f64),
+) -> Mode {
+    let SlipStiffness {
+        at_load,
+        ky,
+        ky_from,
+        ..
+    } = tires;
+    let ky = *ky;
+    let a = p.geometry.a().max(p.b());
+    let ((speed_name, v), (mass_name, m)) = (speed, mass);
+    let rate = 4.0 * ky / v * (1.0 / m + a * a / p.inertia.yaw);
+    let raise = if 1.0 / m >= a * a / p.inertia.yaw {
+        mass_name
+    } else {
+        "inertia.yaw"
+    };
+    Mode {
+        name,
+        rate,
+        remedy: format!(
+            "λ = 4 K_y/v (1/m + a²/I_z) with K_y = {} N/rad at {at_load} from {ky_from}, v = \
+             {speed_name} = {} m/s, m = {mass_name} = {} kg, a = {} m (the longer of a and \
+             b) and inertia.yaw = {} kg m²: raise {speed_name} or {raise}, or lower the \
+             cornering stiffness",
+            approx(ky),
+            approx(v),
+            approx(m),
+            approx(a),
+            approx(p.inertia.yaw)
+        ),
+    }
+}
+
+/// Refuses `mode` if RK4 at the sub-step `h` is unstable on it (h λ above the real-axis limit,
+/// or not a number), saying how many sub-steps of the plant's `step` would do.
+fn check_mode(mode: Mode, h: f64, step: f64) -> Result<(), PlantBuildError> {
+    let product = h * mode.rate;
+    // A rate that is not a number is refused too.
+    if product.is_nan() || product > RK4_REAL_LIMIT {
+        let needed = (step * mode.rate / RK4_REAL_LIMIT).ceil();
+        return Err(PlantBuildError::Unstable {
+            sub_step_s: h,
+            mode: mode.name,
+            rate: mode.rate,
+            product,
+            limit: RK4_REAL_LIMIT,
+            needed: (needed <= f64::from(MAX_SUB_STEPS)).then_some(needed as u32),
+            remedy: mode.remedy,
+        });
     }
     Ok(())
 }
