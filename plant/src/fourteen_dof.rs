@@ -192,21 +192,88 @@ impl VehicleModel<STATE_LEN> for FourteenDof {
         dx: &mut [f64; STATE_LEN],
         tires: &mut TireState,
     ) {
-        let k = &self.k;
-        let (yaw, vx, vy, r) = (x[idx::YAW], x[idx::VX], x[idx::VY], x[idx::R]);
-        let (zd, theta, thetad, phi, phid) = (
-            x[idx::ZD],
-            x[idx::THETA],
-            x[idx::THETAD],
-            x[idx::PHI],
-            x[idx::PHID],
-        );
-        let radius = k.radius;
+        let angles = BodyAngles::new(x);
+        let f = self.tire_forces(x, u);
+        self.wheel_spins(x, u, &f, dx);
+        let (heave, pitch, roll) = self.suspension(x, u, &angles, &f.load, dx);
+        let (ax, ay) = self.planar(x, self.body_forces(u, &f), &angles, dx);
+        self.body_vertical(x, (heave, pitch, roll), (ax, ay), dx);
+        f.record(tires);
+        tires.ax = ax;
+        tires.ay = ay;
+        tires.yaw_acceleration = dx[idx::R];
+        tires.roll_acceleration = dx[idx::PHID];
+        tires.pitch_acceleration = dx[idx::THETAD];
+    }
+}
 
-        // Body angles: pitch, roll and yaw in one four-lane evaluation.
+/// The sines and cosines of the body's pitch θ, roll φ and yaw ψ.
+#[derive(Debug, Clone, Copy)]
+struct BodyAngles {
+    sin_theta: f64,
+    sin_phi: f64,
+    sin_yaw: f64,
+    cos_theta: f64,
+    cos_phi: f64,
+    cos_yaw: f64,
+}
+
+impl BodyAngles {
+    /// The angles of state `x`: pitch, roll and yaw in one four-lane evaluation.
+    #[inline]
+    fn new(x: &[f64; STATE_LEN]) -> Self {
         let (F4([sin_theta, sin_phi, sin_yaw, _]), F4([cos_theta, cos_phi, cos_yaw, _])) =
-            math::sin_cos4(F4([theta, phi, yaw, 0.0]));
+            math::sin_cos4(F4([x[idx::THETA], x[idx::PHI], x[idx::YAW], 0.0]));
+        Self {
+            sin_theta,
+            sin_phi,
+            sin_yaw,
+            cos_theta,
+            cos_phi,
+            cos_yaw,
+        }
+    }
+}
 
+/// The four tires at one state: their loads, slips and forces.
+#[derive(Debug, Clone, Copy)]
+struct TireForces {
+    /// N_i \[N\].
+    load: [f64; WHEELS],
+    /// v_wx,i: the contact point's velocity along the wheel [m/s].
+    v_wx: [f64; WHEELS],
+    /// κ_i.
+    kappa: [f64; WHEELS],
+    /// α_i \[rad\].
+    alpha: [f64; WHEELS],
+    /// F_xi in the wheel's frame, times the road's longitudinal grip factor \[N\].
+    fx: [f64; WHEELS],
+    /// F_yi in the wheel's frame, times the road's lateral grip factor \[N\].
+    fy: [f64; WHEELS],
+}
+
+impl TireForces {
+    /// Writes the tires' forces, loads and slips into `tires`.
+    #[inline]
+    fn record(&self, tires: &mut TireState) {
+        for i in 0..WHEELS {
+            tires.fx[i] = self.fx[i];
+            tires.fy[i] = self.fy[i];
+            tires.fz[i] = self.load[i];
+            tires.slip_ratio[i] = self.kappa[i];
+            tires.slip_angle[i] = self.alpha[i];
+        }
+    }
+}
+
+impl FourteenDof {
+    /// The four tires' loads N_i = max(0, N_i,static + k_u(z_ri − z_ui)), their contact points'
+    /// velocities in the wheel frames, their slips κ and α (SPEC section 4) and their forces by
+    /// the model's tire law, times the road's grip factors.
+    #[inline]
+    fn tire_forces(&self, x: &[f64; STATE_LEN], u: &Actuation) -> TireForces {
+        let k = &self.k;
+        let (vx, vy, r) = (x[idx::VX], x[idx::VY], x[idx::R]);
         // Loads, contact-point velocities and slips of the four wheels; then their tire forces
         // together (the transcendental functions run four lanes at a time).
         let mut n = [0.0; WHEELS];
@@ -228,12 +295,28 @@ impl VehicleModel<STATE_LEN> for FourteenDof {
                 u.sin_steer[i],
             );
             v_wx[i] = vx_i;
-            kappa[i] = slip_ratio(x[idx::OMEGA + i] * radius, vx_i, k.slip_speed);
+            kappa[i] = slip_ratio(x[idx::OMEGA + i] * k.radius, vx_i, k.slip_speed);
             // α = −atan(v_wy / max(|v_wx|, v_αmin)): `slip_angle`, whose floor is positive.
             lateral_ratio[i] = vy_i / vx_i.abs().max(k.slip_angle_speed);
         }
         let alpha = -math::atan4(F4(lateral_ratio));
-        let (F4(force_x), F4(force_y)) = match self.tire_model {
+        let (F4(force_x), F4(force_y)) = self.tire_law(kappa, alpha, n);
+        TireForces {
+            load: n,
+            v_wx,
+            kappa,
+            alpha: alpha.0,
+            fx: std::array::from_fn(|i| force_x[i] * self.grip[i][0]),
+            fy: std::array::from_fn(|i| force_y[i] * self.grip[i][1]),
+        }
+    }
+
+    /// The four tires' forces (F_x, F_y) in their wheel frames at slips κ, α and loads N, by the
+    /// magic formula with combined slip or by the linear tire (2.46, 2.20).
+    #[inline]
+    fn tire_law(&self, kappa: [f64; WHEELS], alpha: F4, n: [f64; WHEELS]) -> (F4, F4) {
+        let k = &self.k;
+        match self.tire_model {
             TireModel::MagicFormula => k.mf.force4(F4(kappa), alpha, F4(n)),
             TireModel::Linear => {
                 let mut f = ([0.0; WHEELS], [0.0; WHEELS]);
@@ -249,40 +332,62 @@ impl VehicleModel<STATE_LEN> for FourteenDof {
                 }
                 (F4(f.0), F4(f.1))
             }
-        };
+        }
+    }
 
-        let (mut sum_x, mut sum_y, mut moment) = (0.0, 0.0, 0.0);
+    /// The wheels (2.36): I_w ω̇ = T − T_b s(ω) − R F_x − R F_r s(ω), s the regularised sign,
+    /// F_r the rolling resistance of (2.37) at v = |v_wx| (or C_r N for the linear tire); into
+    /// `dx`'s ω̇_i.
+    #[inline]
+    fn wheel_spins(
+        &self,
+        x: &[f64; STATE_LEN],
+        u: &Actuation,
+        f: &TireForces,
+        dx: &mut [f64; STATE_LEN],
+    ) {
+        let k = &self.k;
+        let radius = k.radius;
+        for i in 0..WHEELS {
+            let omega = x[idx::OMEGA + i];
+            let n = f.load[i];
+            let rolling = match self.tire_model {
+                TireModel::MagicFormula => n * k.rolling_coefficient(f.v_wx[i].abs()),
+                TireModel::Linear => n * k.rolling[3],
+            };
+            let sign = regularised_sign(omega, k.wheel_speed);
+            dx[idx::OMEGA + i] = (u.wheel_torque[i]
+                - u.brake_torque[i] * sign
+                - radius * f.fx[i]
+                - radius * rolling * sign)
+                * k.inv_wheel;
+        }
+    }
+
+    /// The suspension: each corner's force F_si = k_s(z_ui − z_ci) + c_s(ż_ui − ż_ci) + f_i with
+    /// z_ci = z − x_i sin θ + y_i sin φ, and the unsprung masses m_u z̈_ui = −F_si +
+    /// (N_i − N_i,static) into `dx`'s ż_ui, z̈_ui. Returns the forces on the body: (Σ F_si,
+    /// −Σ x_i F_si, Σ y_i F_si).
+    #[inline]
+    fn suspension(
+        &self,
+        x: &[f64; STATE_LEN],
+        u: &Actuation,
+        angles: &BodyAngles,
+        n: &[f64; WHEELS],
+        dx: &mut [f64; STATE_LEN],
+    ) -> (f64, f64, f64) {
+        let k = &self.k;
+        let (zd, thetad, phid) = (x[idx::ZD], x[idx::THETAD], x[idx::PHID]);
         let (mut heave, mut pitch, mut roll) = (0.0, 0.0, 0.0);
         for i in 0..WHEELS {
             let corner = &k.corners[i];
             let (xi, yi) = (corner.x, corner.y);
             let zu = x[idx::ZU + i];
             let zud = x[idx::ZUD + i];
-            let omega = x[idx::OMEGA + i];
-            let rolling = match self.tire_model {
-                TireModel::MagicFormula => n[i] * k.rolling_coefficient(v_wx[i].abs()),
-                TireModel::Linear => n[i] * k.rolling[3],
-            };
-            let fx = force_x[i] * self.grip[i][0];
-            let fy = force_y[i] * self.grip[i][1];
-
-            let (c, s) = (u.cos_steer[i], u.sin_steer[i]);
-            let bx = fx * c - fy * s;
-            let by = fx * s + fy * c;
-            sum_x += bx;
-            sum_y += by;
-            moment += xi * by - yi * bx;
-
-            let sign = regularised_sign(omega, k.wheel_speed);
-            dx[idx::OMEGA + i] = (u.wheel_torque[i]
-                - u.brake_torque[i] * sign
-                - radius * fx
-                - radius * rolling * sign)
-                * k.inv_wheel;
-
             // Corner height and its rate above static equilibrium, and the suspension force.
-            let zc = x[idx::Z] - xi * sin_theta + yi * sin_phi;
-            let zcd = zd - xi * cos_theta * thetad + yi * cos_phi * phid;
+            let zc = x[idx::Z] - xi * angles.sin_theta + yi * angles.sin_phi;
+            let zcd = zd - xi * angles.cos_theta * thetad + yi * angles.cos_phi * phid;
             let suspension =
                 corner.spring * (zu - zc) + corner.damper * (zud - zcd) + u.suspension_force[i];
             heave += suspension;
@@ -290,36 +395,73 @@ impl VehicleModel<STATE_LEN> for FourteenDof {
             roll += yi * suspension;
             dx[idx::ZU + i] = zud;
             dx[idx::ZUD + i] = (-suspension + (n[i] - corner.static_load)) * k.inv_unsprung;
-
-            tires.fx[i] = fx;
-            tires.fy[i] = fy;
-            tires.fz[i] = n[i];
-            tires.slip_ratio[i] = kappa[i];
-            tires.slip_angle[i] = alpha.0[i];
         }
+        (heave, pitch, roll)
+    }
 
+    /// The tire forces in the body frame, summed: (Σ F_x,body, Σ F_y,body,
+    /// Σ (x_i F_yi,body − y_i F_xi,body)), each wheel's force turned by its steering angle.
+    #[inline]
+    fn body_forces(&self, u: &Actuation, f: &TireForces) -> (f64, f64, f64) {
+        let (mut sum_x, mut sum_y, mut moment) = (0.0, 0.0, 0.0);
+        for i in 0..WHEELS {
+            let corner = &self.k.corners[i];
+            let (xi, yi) = (corner.x, corner.y);
+            let (fx, fy) = (f.fx[i], f.fy[i]);
+            let (c, s) = (u.cos_steer[i], u.sin_steer[i]);
+            let bx = fx * c - fy * s;
+            let by = fx * s + fy * c;
+            sum_x += bx;
+            sum_y += by;
+            moment += xi * by - yi * bx;
+        }
+        (sum_x, sum_y, moment)
+    }
+
+    /// The planar motion of the whole car, M = m + 4 m_u: M a_x = Σ F_x,body − ½ρC_dA_f V_x|V_x|
+    /// − M g sin Q, M a_y = Σ F_y,body, V̇_x = a_x + V_y r, V̇_y = a_y − V_x r,
+    /// I_z ṙ = Σ (x_i F_yi,body − y_i F_xi,body), and the pose's rates; into `dx`. Returns
+    /// (a_x, a_y).
+    #[inline]
+    fn planar(
+        &self,
+        x: &[f64; STATE_LEN],
+        (sum_x, sum_y, moment): (f64, f64, f64),
+        angles: &BodyAngles,
+        dx: &mut [f64; STATE_LEN],
+    ) -> (f64, f64) {
+        let k = &self.k;
+        let (vx, vy, r) = (x[idx::VX], x[idx::VY], x[idx::R]);
         let drag = k.drag * vx * vx.abs();
         let ax = (sum_x - drag - k.grade) * k.inv_total;
         let ay = sum_y * k.inv_total;
 
-        dx[idx::X] = vx * cos_yaw - vy * sin_yaw;
-        dx[idx::Y] = vx * sin_yaw + vy * cos_yaw;
+        dx[idx::X] = vx * angles.cos_yaw - vy * angles.sin_yaw;
+        dx[idx::Y] = vx * angles.sin_yaw + vy * angles.cos_yaw;
         dx[idx::YAW] = r;
         dx[idx::VX] = ax + vy * r;
         dx[idx::VY] = ay - vx * r;
         dx[idx::R] = moment * k.inv_yaw;
+        (ax, ay)
+    }
 
-        dx[idx::Z] = zd;
+    /// The sprung body's heave, pitch and roll on the suspension forces (`heave`, `pitch`,
+    /// `roll` from [`Self::suspension`]) and the accelerations (a_x, a_y): m z̈ = Σ F_si,
+    /// I_y θ̈ = −Σ x_i F_si − m a_x h, I_x φ̈ = Σ y_i F_si + m a_y h; into `dx`.
+    #[inline]
+    fn body_vertical(
+        &self,
+        x: &[f64; STATE_LEN],
+        (heave, pitch, roll): (f64, f64, f64),
+        (ax, ay): (f64, f64),
+        dx: &mut [f64; STATE_LEN],
+    ) {
+        let k = &self.k;
+        dx[idx::Z] = x[idx::ZD];
         dx[idx::ZD] = heave * k.inv_sprung;
-        dx[idx::THETA] = thetad;
+        dx[idx::THETA] = x[idx::THETAD];
         dx[idx::THETAD] = (pitch - k.sprung_height * ax) * k.inv_pitch;
-        dx[idx::PHI] = phid;
+        dx[idx::PHI] = x[idx::PHID];
         dx[idx::PHID] = (roll + k.sprung_height * ay) * k.inv_roll;
-
-        tires.ax = ax;
-        tires.ay = ay;
-        tires.yaw_acceleration = dx[idx::R];
-        tires.roll_acceleration = dx[idx::PHID];
-        tires.pitch_acceleration = dx[idx::THETAD];
     }
 }
