@@ -143,126 +143,24 @@ impl LinearFourteenDof {
     /// The linearized 14-DOF model of vehicle `p` around straight driving at `v0` [m/s] (> 0),
     /// free-rolling wheels ω_0 = V_0/R, at rest vertically.
     pub fn fourteen_dof(p: &VehicleParams, v0: f64) -> Self {
-        let m = p.mass.sprung;
-        let total = p.total_mass();
-        let (iz, iy, ix, iw) = (
-            p.inertia.yaw,
-            p.inertia.pitch,
-            p.inertia.roll,
-            p.inertia.wheel,
-        );
-        let radius = p.geometry.wheel_radius;
-        let h = p.geometry.cg_height;
-        let mu_mass = p.mass.unsprung;
-        let cr = p.rolling_resistance.linear;
-        let (drag_slope, drag0) = drag(p, v0);
-        let grade = p.environment.gravity * crate::math::sin(p.environment.road_slope);
+        let c = Coefficients::new(p, v0);
         let loads = p.static_loads();
 
         let mut a = SMatrix::<f64, STATE_LEN, STATE_LEN>::zeros();
         let mut b = SMatrix::<f64, STATE_LEN, INPUTS_14DOF>::zeros();
-        // Rows of the linearized a_x and a_y (a_x = Σ F_x,body/M − drag/M − g sin Q,
-        // a_y = Σ F_y,body/M), as functions of the state and the input.
-        let mut ax_x = SVector::<f64, STATE_LEN>::zeros();
-        let mut ay_x = SVector::<f64, STATE_LEN>::zeros();
-        let mut ay_u = SVector::<f64, INPUTS_14DOF>::zeros();
-        ax_x[idx::VX] = -drag_slope / total;
-
+        let mut acc = Accelerations::new(&c);
         let mut stiffness = [[0.0; 2]; WHEELS];
         for i in 0..WHEELS {
-            let (xi, yi) = (p.geometry.x(i), p.geometry.y(i));
-            let kx = p.tire.linear.longitudinal * loads[i];
-            let ky = p.tire.linear.cornering(i) * loads[i];
-            stiffness[i] = [kx, ky];
-            let ku = p.suspension.tire_stiffness(i);
-            // κ_i = (ω_i R − V_x + y_i r)/V_0 (2.45), α_i = δ_i − (V_y + x_i r)/V_0 (2.47).
-            let mut kappa = SVector::<f64, STATE_LEN>::zeros();
-            kappa[idx::VX] = -1.0 / v0;
-            kappa[idx::R] = yi / v0;
-            kappa[idx::OMEGA + i] = radius / v0;
-            let mut alpha = SVector::<f64, STATE_LEN>::zeros();
-            alpha[idx::VY] = -1.0 / v0;
-            alpha[idx::R] = -xi / v0;
-
-            ax_x += kappa * (kx / total);
-            ay_x += alpha * (ky / total);
-            ay_u[i] = ky / total;
-            let yaw_row = alpha * (xi * ky / iz) - kappa * (yi * kx / iz);
-            for j in 0..STATE_LEN {
-                a[(idx::R, j)] += yaw_row[j];
-            }
-            b[(idx::R, i)] = xi * ky / iz;
-
-            // Wheel (2.60): I_w ω̇ = T − R C_λ κ N − R C_r N, N = N_static + k_u (z_r − z_u).
-            let w = idx::OMEGA + i;
-            for j in 0..STATE_LEN {
-                a[(w, j)] = -radius * kx * kappa[j] / iw;
-            }
-            a[(w, idx::ZU + i)] += radius * cr * ku / iw;
-            b[(w, WHEELS + i)] = 1.0 / iw;
-            b[(w, 3 * WHEELS + i)] = -radius * cr * ku / iw;
-
-            // Suspension force F_si = k_s(z_ui − z + x_i θ − y_i φ)
-            //   + c_s(ż_ui − ż + x_i θ̇ − y_i φ̇) + f_i (small angles).
-            let (ks, cs) = (p.suspension.spring(i), p.suspension.damper(i));
-            let mut fs = SVector::<f64, STATE_LEN>::zeros();
-            fs[idx::Z] = -ks;
-            fs[idx::ZD] = -cs;
-            fs[idx::THETA] = ks * xi;
-            fs[idx::THETAD] = cs * xi;
-            fs[idx::PHI] = -ks * yi;
-            fs[idx::PHID] = -cs * yi;
-            fs[idx::ZU + i] = ks;
-            fs[idx::ZUD + i] = cs;
-            for j in 0..STATE_LEN {
-                a[(idx::ZD, j)] += fs[j] / m;
-                a[(idx::THETAD, j)] -= xi * fs[j] / iy;
-                a[(idx::PHID, j)] += yi * fs[j] / ix;
-                a[(idx::ZUD + i, j)] = -fs[j] / mu_mass;
-            }
-            let f = 2 * WHEELS + i;
-            b[(idx::ZD, f)] = 1.0 / m;
-            b[(idx::THETAD, f)] = -xi / iy;
-            b[(idx::PHID, f)] = yi / ix;
-            b[(idx::ZUD + i, f)] = -1.0 / mu_mass;
-            // Tire load change k_u (z_r − z_u) on the unsprung mass.
-            a[(idx::ZUD + i, idx::ZU + i)] -= ku / mu_mass;
-            b[(idx::ZUD + i, 3 * WHEELS + i)] = ku / mu_mass;
-            a[(idx::ZU + i, idx::ZUD + i)] = 1.0;
+            let corner = Corner::new(p, &loads, i);
+            stiffness[i] = [corner.kx, corner.ky];
+            let (kappa, alpha) = slip_rows(&corner, &c);
+            tire_rows(&mut a, &mut b, &mut acc, &corner, &c, &kappa, &alpha);
+            wheel_rows(&mut a, &mut b, &corner, &c, &kappa);
+            suspension_rows(&mut a, &mut b, &corner, &c);
         }
-
-        // Pose.
-        a[(idx::X, idx::VX)] = 1.0;
-        a[(idx::Y, idx::YAW)] = v0;
-        a[(idx::Y, idx::VY)] = 1.0;
-        a[(idx::YAW, idx::R)] = 1.0;
-        a[(idx::Z, idx::ZD)] = 1.0;
-        a[(idx::THETA, idx::THETAD)] = 1.0;
-        a[(idx::PHI, idx::PHID)] = 1.0;
-        // V̇_x = a_x + V_y r, V̇_y = a_y − V_x r; pitch and roll feel −m a_x h and +m a_y h.
-        for j in 0..STATE_LEN {
-            a[(idx::VX, j)] = ax_x[j];
-            a[(idx::VY, j)] = ay_x[j];
-            a[(idx::THETAD, j)] -= m * h * ax_x[j] / iy;
-            a[(idx::PHID, j)] += m * h * ay_x[j] / ix;
-        }
-        a[(idx::VY, idx::R)] -= v0;
-        for k in 0..INPUTS_14DOF {
-            b[(idx::VY, k)] = ay_u[k];
-            b[(idx::PHID, k)] += m * h * ay_u[k] / ix;
-        }
-
-        let mut x0 = SVector::<f64, STATE_LEN>::zeros();
-        x0[idx::VX] = v0;
-        let mut f0 = SVector::<f64, STATE_LEN>::zeros();
-        let ax0 = -drag0 / total - grade;
-        f0[idx::X] = v0;
-        f0[idx::VX] = ax0;
-        f0[idx::THETAD] = -m * h * ax0 / iy;
-        for i in 0..WHEELS {
-            x0[idx::OMEGA + i] = v0 / radius;
-            f0[idx::OMEGA + i] = -radius * cr * loads[i] / iw;
-        }
+        pose_rows(&mut a, v0);
+        acceleration_rows(&mut a, &mut b, &acc, &c);
+        let (x0, f0) = operating_point(&c, &loads);
         Self {
             x0,
             u0: SVector::zeros(),
@@ -272,12 +170,276 @@ impl LinearFourteenDof {
             stiffness,
             loads,
             tire_vertical: std::array::from_fn(|i| p.suspension.tire_stiffness(i)),
-            wheel_radius: radius,
+            wheel_radius: c.radius,
             speed: v0,
             x_pos: std::array::from_fn(|i| p.geometry.x(i)),
             y_pos: std::array::from_fn(|i| p.geometry.y(i)),
         }
     }
+}
+
+/// The vehicle's constants the linearized 14-DOF model's rows are made of, and the operating
+/// point's speed V_0, drag and grade.
+struct Coefficients {
+    /// m: the sprung mass \[kg\].
+    m: f64,
+    /// M = m + 4 m_u \[kg\].
+    total: f64,
+    /// I_z, I_y, I_x, I_w [kg m²].
+    iz: f64,
+    iy: f64,
+    ix: f64,
+    iw: f64,
+    /// R \[m\].
+    radius: f64,
+    /// h: the centre of gravity's height \[m\].
+    h: f64,
+    /// m_u \[kg\].
+    mu_mass: f64,
+    /// C_r: the linear rolling resistance coefficient (2.49).
+    cr: f64,
+    /// V_0 [m/s].
+    v0: f64,
+    /// ρ C_d A_f |V_0| and ½ ρ C_d A_f V_0|V_0| (2.48).
+    drag_slope: f64,
+    drag0: f64,
+    /// g sin Q [m/s²].
+    grade: f64,
+}
+
+impl Coefficients {
+    fn new(p: &VehicleParams, v0: f64) -> Self {
+        let (drag_slope, drag0) = drag(p, v0);
+        Self {
+            m: p.mass.sprung,
+            total: p.total_mass(),
+            iz: p.inertia.yaw,
+            iy: p.inertia.pitch,
+            ix: p.inertia.roll,
+            iw: p.inertia.wheel,
+            radius: p.geometry.wheel_radius,
+            h: p.geometry.cg_height,
+            mu_mass: p.mass.unsprung,
+            cr: p.rolling_resistance.linear,
+            v0,
+            drag_slope,
+            drag0,
+            grade: p.environment.gravity * crate::math::sin(p.environment.road_slope),
+        }
+    }
+}
+
+/// One corner i of the linearized 14-DOF model: its contact point (x_i, y_i), its tire's
+/// stiffnesses at the static load (longitudinal C_λ N_i, lateral C_α N_i, vertical k_u) and its
+/// suspension's spring k_s and damper c_s.
+struct Corner {
+    i: usize,
+    xi: f64,
+    yi: f64,
+    kx: f64,
+    ky: f64,
+    ku: f64,
+    ks: f64,
+    cs: f64,
+}
+
+impl Corner {
+    fn new(p: &VehicleParams, loads: &[f64; WHEELS], i: usize) -> Self {
+        Self {
+            i,
+            xi: p.geometry.x(i),
+            yi: p.geometry.y(i),
+            kx: p.tire.linear.longitudinal * loads[i],
+            ky: p.tire.linear.cornering(i) * loads[i],
+            ku: p.suspension.tire_stiffness(i),
+            ks: p.suspension.spring(i),
+            cs: p.suspension.damper(i),
+        }
+    }
+}
+
+/// Rows of the linearized a_x and a_y (a_x = Σ F_x,body/M − drag/M − g sin Q,
+/// a_y = Σ F_y,body/M), as functions of the state and the input; summed over the corners.
+struct Accelerations {
+    ax_x: SVector<f64, STATE_LEN>,
+    ay_x: SVector<f64, STATE_LEN>,
+    ay_u: SVector<f64, INPUTS_14DOF>,
+}
+
+impl Accelerations {
+    /// The rows before any corner's tire force: the drag's −ρ C_d A_f |V_0|/M on V_x.
+    fn new(c: &Coefficients) -> Self {
+        let mut ax_x = SVector::<f64, STATE_LEN>::zeros();
+        let ay_x = SVector::<f64, STATE_LEN>::zeros();
+        let ay_u = SVector::<f64, INPUTS_14DOF>::zeros();
+        ax_x[idx::VX] = -c.drag_slope / c.total;
+        Self { ax_x, ay_x, ay_u }
+    }
+}
+
+/// The linear slips of a corner as rows over the state: κ_i = (ω_i R − V_x + y_i r)/V_0 (2.45)
+/// and α_i = δ_i − (V_y + x_i r)/V_0 (2.47, δ_i being an input).
+fn slip_rows(
+    corner: &Corner,
+    c: &Coefficients,
+) -> (SVector<f64, STATE_LEN>, SVector<f64, STATE_LEN>) {
+    let (i, xi, yi, v0) = (corner.i, corner.xi, corner.yi, c.v0);
+    let mut kappa = SVector::<f64, STATE_LEN>::zeros();
+    kappa[idx::VX] = -1.0 / v0;
+    kappa[idx::R] = yi / v0;
+    kappa[idx::OMEGA + i] = c.radius / v0;
+    let mut alpha = SVector::<f64, STATE_LEN>::zeros();
+    alpha[idx::VY] = -1.0 / v0;
+    alpha[idx::R] = -xi / v0;
+    (kappa, alpha)
+}
+
+/// A corner's linear tire forces F_x = C_λ κ N, F_y = C_α α N (2.46, 2.20) in the planar
+/// motion: added to the rows of a_x and a_y, and to the yaw rate's row of A and B,
+/// I_z ṙ = Σ (x_i F_yi − y_i F_xi).
+fn tire_rows(
+    a: &mut SMatrix<f64, STATE_LEN, STATE_LEN>,
+    b: &mut SMatrix<f64, STATE_LEN, INPUTS_14DOF>,
+    acc: &mut Accelerations,
+    corner: &Corner,
+    c: &Coefficients,
+    kappa: &SVector<f64, STATE_LEN>,
+    alpha: &SVector<f64, STATE_LEN>,
+) {
+    let Corner {
+        i, xi, yi, kx, ky, ..
+    } = *corner;
+    let (total, iz) = (c.total, c.iz);
+    acc.ax_x += kappa * (kx / total);
+    acc.ay_x += alpha * (ky / total);
+    acc.ay_u[i] = ky / total;
+    let yaw_row = alpha * (xi * ky / iz) - kappa * (yi * kx / iz);
+    for j in 0..STATE_LEN {
+        a[(idx::R, j)] += yaw_row[j];
+    }
+    b[(idx::R, i)] = xi * ky / iz;
+}
+
+/// A corner's wheel (2.60): I_w ω̇ = T − R C_λ κ N − R C_r N, N = N_static + k_u (z_r − z_u);
+/// its rows of A and B.
+fn wheel_rows(
+    a: &mut SMatrix<f64, STATE_LEN, STATE_LEN>,
+    b: &mut SMatrix<f64, STATE_LEN, INPUTS_14DOF>,
+    corner: &Corner,
+    c: &Coefficients,
+    kappa: &SVector<f64, STATE_LEN>,
+) {
+    let Corner { i, kx, ku, .. } = *corner;
+    let (radius, cr, iw) = (c.radius, c.cr, c.iw);
+    let w = idx::OMEGA + i;
+    for j in 0..STATE_LEN {
+        a[(w, j)] = -radius * kx * kappa[j] / iw;
+    }
+    a[(w, idx::ZU + i)] += radius * cr * ku / iw;
+    b[(w, WHEELS + i)] = 1.0 / iw;
+    b[(w, 3 * WHEELS + i)] = -radius * cr * ku / iw;
+}
+
+/// A corner's suspension force F_si = k_s(z_ui − z + x_i θ − y_i φ) + c_s(ż_ui − ż + x_i θ̇ −
+/// y_i φ̇) + f_i (small angles) on the body's heave, pitch and roll and on the unsprung mass,
+/// with the tire's load change k_u (z_r − z_u) on the unsprung mass; their rows of A and B.
+fn suspension_rows(
+    a: &mut SMatrix<f64, STATE_LEN, STATE_LEN>,
+    b: &mut SMatrix<f64, STATE_LEN, INPUTS_14DOF>,
+    corner: &Corner,
+    c: &Coefficients,
+) {
+    let Corner {
+        i,
+        xi,
+        yi,
+        ku,
+        ks,
+        cs,
+        ..
+    } = *corner;
+    let (m, iy, ix, mu_mass) = (c.m, c.iy, c.ix, c.mu_mass);
+    let mut fs = SVector::<f64, STATE_LEN>::zeros();
+    fs[idx::Z] = -ks;
+    fs[idx::ZD] = -cs;
+    fs[idx::THETA] = ks * xi;
+    fs[idx::THETAD] = cs * xi;
+    fs[idx::PHI] = -ks * yi;
+    fs[idx::PHID] = -cs * yi;
+    fs[idx::ZU + i] = ks;
+    fs[idx::ZUD + i] = cs;
+    for j in 0..STATE_LEN {
+        a[(idx::ZD, j)] += fs[j] / m;
+        a[(idx::THETAD, j)] -= xi * fs[j] / iy;
+        a[(idx::PHID, j)] += yi * fs[j] / ix;
+        a[(idx::ZUD + i, j)] = -fs[j] / mu_mass;
+    }
+    let f = 2 * WHEELS + i;
+    b[(idx::ZD, f)] = 1.0 / m;
+    b[(idx::THETAD, f)] = -xi / iy;
+    b[(idx::PHID, f)] = yi / ix;
+    b[(idx::ZUD + i, f)] = -1.0 / mu_mass;
+    // Tire load change k_u (z_r − z_u) on the unsprung mass.
+    a[(idx::ZUD + i, idx::ZU + i)] -= ku / mu_mass;
+    b[(idx::ZUD + i, 3 * WHEELS + i)] = ku / mu_mass;
+    a[(idx::ZU + i, idx::ZUD + i)] = 1.0;
+}
+
+/// The kinematic rows of A: the pose's rates (Ẏ = V_0 ψ + V_y with small angles), ψ̇ = r, and
+/// the heave's, pitch's and roll's rates.
+fn pose_rows(a: &mut SMatrix<f64, STATE_LEN, STATE_LEN>, v0: f64) {
+    a[(idx::X, idx::VX)] = 1.0;
+    a[(idx::Y, idx::YAW)] = v0;
+    a[(idx::Y, idx::VY)] = 1.0;
+    a[(idx::YAW, idx::R)] = 1.0;
+    a[(idx::Z, idx::ZD)] = 1.0;
+    a[(idx::THETA, idx::THETAD)] = 1.0;
+    a[(idx::PHI, idx::PHID)] = 1.0;
+}
+
+/// The accelerations' rows of A and B: V̇_x = a_x + V_y r, V̇_y = a_y − V_x r; pitch and roll
+/// feel −m a_x h and +m a_y h.
+fn acceleration_rows(
+    a: &mut SMatrix<f64, STATE_LEN, STATE_LEN>,
+    b: &mut SMatrix<f64, STATE_LEN, INPUTS_14DOF>,
+    acc: &Accelerations,
+    c: &Coefficients,
+) {
+    let (m, h, iy, ix, v0) = (c.m, c.h, c.iy, c.ix, c.v0);
+    let Accelerations { ax_x, ay_x, ay_u } = acc;
+    for j in 0..STATE_LEN {
+        a[(idx::VX, j)] = ax_x[j];
+        a[(idx::VY, j)] = ay_x[j];
+        a[(idx::THETAD, j)] -= m * h * ax_x[j] / iy;
+        a[(idx::PHID, j)] += m * h * ay_x[j] / ix;
+    }
+    a[(idx::VY, idx::R)] -= v0;
+    for k in 0..INPUTS_14DOF {
+        b[(idx::VY, k)] = ay_u[k];
+        b[(idx::PHID, k)] += m * h * ay_u[k] / ix;
+    }
+}
+
+/// The operating point x_0 (V_0, free-rolling wheels ω_0 = V_0/R, at rest vertically) and
+/// f_0 = f(x_0, u_0): drag and grade decelerate the car, which pitches it, and the rolling
+/// resistance C_r N_i,static brakes the wheels.
+fn operating_point(
+    c: &Coefficients,
+    loads: &[f64; WHEELS],
+) -> (SVector<f64, STATE_LEN>, SVector<f64, STATE_LEN>) {
+    let (m, h, iy, iw, radius, cr, v0) = (c.m, c.h, c.iy, c.iw, c.radius, c.cr, c.v0);
+    let mut x0 = SVector::<f64, STATE_LEN>::zeros();
+    x0[idx::VX] = v0;
+    let mut f0 = SVector::<f64, STATE_LEN>::zeros();
+    let ax0 = -c.drag0 / c.total - c.grade;
+    f0[idx::X] = v0;
+    f0[idx::VX] = ax0;
+    f0[idx::THETAD] = -m * h * ax0 / iy;
+    for i in 0..WHEELS {
+        x0[idx::OMEGA + i] = v0 / radius;
+        f0[idx::OMEGA + i] = -radius * cr * loads[i] / iw;
+    }
+    (x0, f0)
 }
 
 impl<const N: usize, const M: usize> LinearModel<N, M> {
