@@ -175,61 +175,137 @@ pub fn read(dir: &Path, control_ratio: u64, steps_run: u64) -> Result<CommandLog
     let path = dir.join(COMMANDS_FILE);
     let name = path.display().to_string();
     let text = read_text(&path)?;
-    let invalid = |line: usize, column: &str, reason: String| LogError::Invalid {
-        path: name.clone(),
+    let stated = read_commands(&name, &text, &mut log)?;
+    check_stated(&name, &log, &stated)?;
+    log.overruns = read_overruns(&dir.join(OVERRUNS_FILE), log.steps)?;
+    debug_assert_eq!(
+        log.arrivals.len() as u64,
+        periods(log.steps, log.control_ratio)
+    );
+    Ok(log)
+}
+
+/// The acting step and the delay a row of `commands.csv` states.
+type Stated = (Option<u64>, Option<u64>);
+
+/// The refusal of `commands.csv` (the file `path`) at `line`, and at `column` unless it is empty.
+fn invalid(path: &str, line: usize, column: &str, reason: String) -> LogError {
+    LogError::Invalid {
+        path: path.to_string(),
         where_: if column.is_empty() {
             format!("line {line}")
         } else {
             format!("line {line}, column `{column}`")
         },
         reason,
-    };
+    }
+}
+
+/// Reads the rows of `commands.csv` (`text`, of the file `path`) into `log`'s arrivals, each
+/// checked as it comes (its period, its measurement step, its arrival's range and order), and
+/// then that there is one row per control period. Returns what the rows state of the acting
+/// step and the delay, for [`check_stated`].
+fn read_commands(path: &str, text: &str, log: &mut CommandLog) -> Result<Vec<Stated>, LogError> {
     let mut lines = text.lines();
     if lines.next() != Some(COMMANDS_HEADER) {
         return Err(invalid(
+            path,
             1,
             "",
             format!("the header must be `{COMMANDS_HEADER}`"),
         ));
     }
     let columns: Vec<&str> = COMMANDS_HEADER.split(',').collect();
-    let mut previous_arrival = 0;
-    let mut at_previous = 0usize;
+    let mut order = ArrivalOrder {
+        previous: 0,
+        at_previous: 0,
+    };
     let mut rows = 0usize;
     let mut stated = Vec::with_capacity(log.arrivals.len());
     for (i, line) in lines.enumerate() {
-        let n = i + 2;
-        let fields: Vec<&str> = line.split(',').collect();
+        let row = Row::new(path, &columns, i + 2, line)?;
+        let p = i as u64;
+        let m = row.period(p, log)?;
+        let arrival = row.arrival(m, log.steps)?;
+        if let Some(a) = arrival {
+            order.admit(&row, a, p > 0 && rows > 0)?;
+        }
+        log.arrivals[p as usize] = arrival;
+        stated.push((row.number(3)?, row.number(4)?));
+        rows += 1;
+    }
+    if rows != log.arrivals.len() {
+        return Err(LogError::Invalid {
+            path: path.to_string(),
+            where_: "the file".into(),
+            reason: format!("{rows} control periods, the run has {}", log.arrivals.len()),
+        });
+    }
+    Ok(stated)
+}
+
+/// One row of `commands.csv` as it is read: its line number and its fields, each parsed when it
+/// is asked for (so a row's first fault is the one reported).
+struct Row<'a> {
+    path: &'a str,
+    columns: &'a [&'a str],
+    line: usize,
+    fields: Vec<&'a str>,
+}
+
+impl<'a> Row<'a> {
+    /// The row at line `line` of the file `path`, refused unless it has a field per column.
+    fn new(
+        path: &'a str,
+        columns: &'a [&'a str],
+        line: usize,
+        text: &'a str,
+    ) -> Result<Self, LogError> {
+        let fields: Vec<&str> = text.split(',').collect();
         if fields.len() != columns.len() {
             return Err(invalid(
-                n,
+                path,
+                line,
                 "",
                 format!("{} fields, not {}", fields.len(), columns.len()),
             ));
         }
-        let number = |c: usize| -> Result<Option<u64>, LogError> {
-            if fields[c].is_empty() {
-                return Ok(None);
-            }
-            fields[c].parse::<u64>().map(Some).map_err(|_| {
-                invalid(
-                    n,
-                    columns[c],
-                    format!("{:?} is not a whole number of steps", fields[c]),
-                )
-            })
-        };
-        let p = i as u64;
-        if number(0)? != Some(p) {
-            return Err(invalid(
-                n,
-                columns[0],
-                format!("must be {p}, the row's period"),
-            ));
+        Ok(Self {
+            path,
+            columns,
+            line,
+            fields,
+        })
+    }
+
+    /// The refusal of column `c` of this row.
+    fn invalid(&self, c: usize, reason: String) -> LogError {
+        invalid(self.path, self.line, self.columns[c], reason)
+    }
+
+    /// Field `c`: a whole number of steps, or `None` when it is empty.
+    fn number(&self, c: usize) -> Result<Option<u64>, LogError> {
+        if self.fields[c].is_empty() {
+            return Ok(None);
+        }
+        self.fields[c].parse::<u64>().map(Some).map_err(|_| {
+            self.invalid(
+                c,
+                format!("{:?} is not a whole number of steps", self.fields[c]),
+            )
+        })
+    }
+
+    /// Checks that the row is period `p` of the run's and states its measurement step; returns
+    /// that step.
+    fn period(&self, p: u64, log: &CommandLog) -> Result<u64, LogError> {
+        if self.number(0)? != Some(p) {
+            return Err(self.invalid(0, format!("must be {p}, the row's period")));
         }
         if p >= log.arrivals.len() as u64 {
             return Err(invalid(
-                n,
+                self.path,
+                self.line,
                 "",
                 format!(
                     "the run has {} control periods, the log more",
@@ -238,68 +314,85 @@ pub fn read(dir: &Path, control_ratio: u64, steps_run: u64) -> Result<CommandLog
             ));
         }
         let m = log.measurement_step(p);
-        if number(1)? != Some(m) {
-            return Err(invalid(
-                n,
-                columns[1],
+        if self.number(1)? != Some(m) {
+            return Err(self.invalid(
+                1,
                 format!("must be {m} (the period times the control ratio)"),
             ));
         }
-        let arrival = number(2)?;
-        if let Some(a) = arrival {
-            if a < m || a >= log.steps {
-                return Err(invalid(
-                    n,
-                    columns[2],
-                    format!(
-                        "{a} is outside the steps a command for the measurement of step {m} can \
-                         arrive at ({m} to {})",
-                        log.steps.saturating_sub(1)
-                    ),
-                ));
-            }
-            if a < previous_arrival {
-                return Err(invalid(
-                    n,
-                    columns[2],
-                    format!("{a} is before an earlier period's arrival at {previous_arrival}"),
-                ));
-            }
-            at_previous = if a == previous_arrival && p > 0 && rows > 0 {
-                at_previous + 1
-            } else {
-                1
-            };
-            if at_previous > MAX_ARRIVALS {
-                return Err(invalid(
-                    n,
-                    columns[2],
-                    format!(
-                        "more than {MAX_ARRIVALS} commands arrive at step {a}, more than the \
-                         plant's command queue holds"
-                    ),
-                ));
-            }
-            previous_arrival = a;
+        Ok(m)
+    }
+
+    /// The row's arrival step, if it has one, checked to lie between the measurement step `m`
+    /// and the run's last step (of `steps`).
+    fn arrival(&self, m: u64, steps: u64) -> Result<Option<u64>, LogError> {
+        let arrival = self.number(2)?;
+        if let Some(a) = arrival
+            && (a < m || a >= steps)
+        {
+            return Err(self.invalid(
+                2,
+                format!(
+                    "{a} is outside the steps a command for the measurement of step {m} can \
+                     arrive at ({m} to {})",
+                    steps.saturating_sub(1)
+                ),
+            ));
         }
-        log.arrivals[p as usize] = arrival;
-        stated.push((number(3)?, number(4)?));
-        rows += 1;
+        Ok(arrival)
     }
-    if rows != log.arrivals.len() {
-        return Err(LogError::Invalid {
-            path: name,
-            where_: "the file".into(),
-            reason: format!("{rows} control periods, the run has {}", log.arrivals.len()),
-        });
+}
+
+/// The order the arrivals must keep: none before an earlier period's, and no more at one step
+/// than the plant's command queue holds ([`MAX_ARRIVALS`]).
+struct ArrivalOrder {
+    /// The latest arrival so far (0 before the first).
+    previous: u64,
+    /// How many commands arrive at `previous`.
+    at_previous: usize,
+}
+
+impl ArrivalOrder {
+    /// Admits arrival `a` of `row` after those before it (`later`: the row is not the first).
+    fn admit(&mut self, row: &Row, a: u64, later: bool) -> Result<(), LogError> {
+        if a < self.previous {
+            return Err(row.invalid(
+                2,
+                format!(
+                    "{a} is before an earlier period's arrival at {}",
+                    self.previous
+                ),
+            ));
+        }
+        self.at_previous = if a == self.previous && later {
+            self.at_previous + 1
+        } else {
+            1
+        };
+        if self.at_previous > MAX_ARRIVALS {
+            return Err(row.invalid(
+                2,
+                format!(
+                    "more than {MAX_ARRIVALS} commands arrive at step {a}, more than the \
+                     plant's command queue holds"
+                ),
+            ));
+        }
+        self.previous = a;
+        Ok(())
     }
-    // The acting step and the delay are what the arrivals imply, or the file was edited.
+}
+
+/// Checks that the acting step and the delay each row states (`stated`) are what the arrivals
+/// imply, or the file was edited.
+fn check_stated(path: &str, log: &CommandLog, stated: &[Stated]) -> Result<(), LogError> {
     for (p, (acting, (stated_acting, stated_delay))) in
         log.acting_steps().zip(stated.iter()).enumerate()
     {
         let delay = acting.map(|a| a - log.measurement_step(p as u64));
         if (acting, delay) != (*stated_acting, *stated_delay) {
             return Err(invalid(
+                path,
                 p + 2,
                 "acting_step",
                 format!(
@@ -312,12 +405,7 @@ pub fn read(dir: &Path, control_ratio: u64, steps_run: u64) -> Result<CommandLog
             ));
         }
     }
-    log.overruns = read_overruns(&dir.join(OVERRUNS_FILE), log.steps)?;
-    debug_assert_eq!(
-        log.arrivals.len() as u64,
-        periods(log.steps, log.control_ratio)
-    );
-    Ok(log)
+    Ok(())
 }
 
 fn read_overruns(path: &Path, steps: u64) -> Result<Vec<Overrun>, LogError> {
