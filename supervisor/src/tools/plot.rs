@@ -269,6 +269,9 @@ fn color(run: usize) -> RGBColor {
     PALETTE[run % PALETTE.len()]
 }
 
+/// Degrees per radian, for the angles the figures show in degrees.
+const DEG: f64 = 180.0 / std::f64::consts::PI;
+
 /// The figures for these traces, in the module doc's order.
 fn figures(
     traces: &[Trace],
@@ -276,17 +279,56 @@ fn figures(
     title: &str,
     obstacle: Option<[f64; 4]>,
 ) -> Vec<Figure> {
-    let deg = 180.0 / std::f64::consts::PI;
-    let runs_legend = || -> Vec<(String, Swatch)> {
-        labels
+    let runs = Runs {
+        traces,
+        labels,
+        title,
+    };
+    let mut out = vec![
+        runs.yaw_rate(),
+        runs.path(obstacle),
+        runs.side_slip(),
+        runs.steering(),
+        runs.torque(),
+    ];
+    out.extend(runs.suspension());
+    out.extend(runs.roll_pitch());
+    out.extend(runs.theta_norm());
+    out
+}
+
+/// A panel of series against time t.
+fn time_panel(caption: Option<String>, y_desc: &'static str, series: Vec<Series>) -> Panel {
+    Panel {
+        caption,
+        x_desc: "time t [s]",
+        y_desc,
+        series,
+        boxes: Vec::new(),
+    }
+}
+
+/// The runs the figures overlay: their traces, their legend names (in the same order) and the
+/// figures' title.
+struct Runs<'a> {
+    traces: &'a [Trace],
+    labels: &'a [&'a str],
+    title: &'a str,
+}
+
+impl Runs<'_> {
+    /// One legend entry per run, in its colour.
+    fn legend(&self) -> Vec<(String, Swatch)> {
+        self.labels
             .iter()
             .enumerate()
             .map(|(i, l)| (l.to_string(), Swatch::Line(color(i))))
             .collect()
-    };
-    // One series per run of column `c` against t.
-    let over_time = |c: &str, scale: f64| -> Vec<Series> {
-        traces
+    }
+
+    /// One series per run of column `c` (times `scale`) against t.
+    fn over_time(&self, c: &str, scale: f64) -> Vec<Series> {
+        self.traces
             .iter()
             .enumerate()
             .map(|(i, tr)| Series {
@@ -294,152 +336,187 @@ fn figures(
                 points: tr.xy("t", c, scale),
             })
             .collect()
-    };
-    let time_panel = |caption: Option<String>, y_desc, series| Panel {
-        caption,
-        x_desc: "time t [s]",
-        y_desc,
-        series,
-        boxes: Vec::new(),
-    };
-    let wheel_figure = |file_name, what: &str, group: &str, y_desc, scale| Figure {
-        file_name,
-        title: format!("{title}: {what}"),
-        grid: (2, 2),
-        panels: wheel_columns(group)
+    }
+
+    /// A figure of one panel per wheel (2 × 2) of the per-wheel column group `group` (times
+    /// `scale`) against t.
+    fn wheel_figure(
+        &self,
+        file_name: &'static str,
+        what: &str,
+        group: &str,
+        y_desc: &'static str,
+        scale: f64,
+    ) -> Figure {
+        Figure {
+            file_name,
+            title: format!("{}: {what}", self.title),
+            grid: (2, 2),
+            panels: wheel_columns(group)
+                .iter()
+                .enumerate()
+                .map(|(w, c)| time_panel(Some(WHEELS[w].into()), y_desc, self.over_time(c, scale)))
+                .collect(),
+            legend: self.legend(),
+        }
+    }
+
+    /// `yaw_rate.svg`: r against t, and the first run's r_ref dashed grey.
+    fn yaw_rate(&self) -> Figure {
+        let mut series = self.over_time("yaw_rate", 1.0);
+        series.push(Series {
+            color: REFERENCE,
+            points: self.traces[0].xy("t", "yaw_rate_ref", 1.0),
+        });
+        let mut legend = self.legend();
+        legend.push((
+            format!("reference r_ref ({})", self.labels[0]),
+            Swatch::Line(REFERENCE),
+        ));
+        Figure {
+            file_name: "yaw_rate.svg",
+            title: format!("{}: yaw rate", self.title),
+            grid: (1, 1),
+            panels: vec![time_panel(None, "yaw rate r [rad/s]", series)],
+            legend,
+        }
+    }
+
+    /// `path.svg`: y against x, the first run's reference path dashed grey, and the obstacle
+    /// box if there is one.
+    fn path(&self, obstacle: Option<[f64; 4]>) -> Figure {
+        let mut series: Vec<Series> = self
+            .traces
             .iter()
             .enumerate()
-            .map(|(w, c)| time_panel(Some(WHEELS[w].into()), y_desc, over_time(c, scale)))
-            .collect(),
-        legend: runs_legend(),
-    };
-    let first = &traces[0];
-    let first_label = labels[0];
-
-    let mut out = Vec::new();
-
-    let mut series = over_time("yaw_rate", 1.0);
-    series.push(Series {
-        color: REFERENCE,
-        points: first.xy("t", "yaw_rate_ref", 1.0),
-    });
-    let mut legend = runs_legend();
-    legend.push((
-        format!("reference r_ref ({first_label})"),
-        Swatch::Line(REFERENCE),
-    ));
-    out.push(Figure {
-        file_name: "yaw_rate.svg",
-        title: format!("{title}: yaw rate"),
-        grid: (1, 1),
-        panels: vec![time_panel(None, "yaw rate r [rad/s]", series)],
-        legend,
-    });
-
-    let mut series: Vec<Series> = traces
-        .iter()
-        .enumerate()
-        .map(|(i, tr)| Series {
-            color: color(i),
-            points: tr.xy("x", "y", 1.0),
-        })
-        .collect();
-    series.push(Series {
-        color: REFERENCE,
-        points: first.xy("x_ref", "y_ref", 1.0),
-    });
-    let mut legend = runs_legend();
-    legend.push((
-        format!("reference path ({first_label})"),
-        Swatch::Line(REFERENCE),
-    ));
-    if obstacle.is_some() {
-        legend.push(("obstacle".into(), Swatch::Box));
-    }
-    out.push(Figure {
-        file_name: "path.svg",
-        title: format!("{title}: path (axes not to scale)"),
-        grid: (1, 1),
-        panels: vec![Panel {
-            caption: None,
-            x_desc: "x [m]",
-            y_desc: "y [m]",
-            series,
-            boxes: obstacle.into_iter().collect(),
-        }],
-        legend,
-    });
-
-    out.push(Figure {
-        file_name: "side_slip.svg",
-        title: format!("{title}: side slip"),
-        grid: (1, 1),
-        panels: vec![time_panel(
-            None,
-            "side slip β [deg]",
-            over_time("side_slip", deg),
-        )],
-        legend: runs_legend(),
-    });
-
-    out.push(wheel_figure(
-        "steering.svg",
-        "road-wheel angles",
-        "steer",
-        "steer δ [deg]",
-        deg,
-    ));
-    out.push(wheel_figure(
-        "torque.svg",
-        "wheel drive torques",
-        "torque",
-        "torque T [N m]",
-        1.0,
-    ));
-
-    let suspension = wheel_columns("suspension_force");
-    if traces.iter().any(|tr| tr.any_nonzero(&suspension)) {
-        out.push(wheel_figure(
-            "suspension.svg",
-            "active suspension forces",
-            "suspension_force",
-            "force [N]",
-            1.0,
+            .map(|(i, tr)| Series {
+                color: color(i),
+                points: tr.xy("x", "y", 1.0),
+            })
+            .collect();
+        series.push(Series {
+            color: REFERENCE,
+            points: self.traces[0].xy("x_ref", "y_ref", 1.0),
+        });
+        let mut legend = self.legend();
+        legend.push((
+            format!("reference path ({})", self.labels[0]),
+            Swatch::Line(REFERENCE),
         ));
+        if obstacle.is_some() {
+            legend.push(("obstacle".into(), Swatch::Box));
+        }
+        Figure {
+            file_name: "path.svg",
+            title: format!("{}: path (axes not to scale)", self.title),
+            grid: (1, 1),
+            panels: vec![Panel {
+                caption: None,
+                x_desc: "x [m]",
+                y_desc: "y [m]",
+                series,
+                boxes: obstacle.into_iter().collect(),
+            }],
+            legend,
+        }
     }
 
-    if traces
-        .iter()
-        .any(|tr| tr.any_nonzero(&["roll".into(), "pitch".into()]))
-    {
-        out.push(Figure {
+    /// `side_slip.svg`: β in degrees against t.
+    fn side_slip(&self) -> Figure {
+        Figure {
+            file_name: "side_slip.svg",
+            title: format!("{}: side slip", self.title),
+            grid: (1, 1),
+            panels: vec![time_panel(
+                None,
+                "side slip β [deg]",
+                self.over_time("side_slip", DEG),
+            )],
+            legend: self.legend(),
+        }
+    }
+
+    /// `steering.svg`: the road-wheel angles δ_1..δ_4 in degrees against t.
+    fn steering(&self) -> Figure {
+        self.wheel_figure(
+            "steering.svg",
+            "road-wheel angles",
+            "steer",
+            "steer δ [deg]",
+            DEG,
+        )
+    }
+
+    /// `torque.svg`: the wheel drive torques T_1..T_4 against t.
+    fn torque(&self) -> Figure {
+        self.wheel_figure(
+            "torque.svg",
+            "wheel drive torques",
+            "torque",
+            "torque T [N m]",
+            1.0,
+        )
+    }
+
+    /// `suspension.svg`: the active suspension forces against t, if a run has a non-zero one.
+    fn suspension(&self) -> Option<Figure> {
+        let suspension = wheel_columns("suspension_force");
+        self.traces
+            .iter()
+            .any(|tr| tr.any_nonzero(&suspension))
+            .then(|| {
+                self.wheel_figure(
+                    "suspension.svg",
+                    "active suspension forces",
+                    "suspension_force",
+                    "force [N]",
+                    1.0,
+                )
+            })
+    }
+
+    /// `roll_pitch.svg`: roll and pitch in degrees against t, one panel each, if a run has a
+    /// non-zero one.
+    fn roll_pitch(&self) -> Option<Figure> {
+        if !self
+            .traces
+            .iter()
+            .any(|tr| tr.any_nonzero(&["roll".into(), "pitch".into()]))
+        {
+            return None;
+        }
+        Some(Figure {
             file_name: "roll_pitch.svg",
-            title: format!("{title}: roll and pitch"),
+            title: format!("{}: roll and pitch", self.title),
             grid: (2, 1),
             panels: vec![
                 time_panel(
                     Some("roll (> 0 lifts the left side)".into()),
                     "roll φ [deg]",
-                    over_time("roll", deg),
+                    self.over_time("roll", DEG),
                 ),
                 time_panel(
                     Some("pitch (> 0 nose down)".into()),
                     "pitch θ [deg]",
-                    over_time("pitch", deg),
+                    self.over_time("pitch", DEG),
                 ),
             ],
-            legend: runs_legend(),
-        });
+            legend: self.legend(),
+        })
     }
 
-    // Only the runs that report a θ (the others write zeros); colours stay those of the runs.
-    let with_theta: Vec<usize> = (0..traces.len())
-        .filter(|&i| traces[i].any_nonzero(&["theta_norm".into()]))
-        .collect();
-    if !with_theta.is_empty() {
-        out.push(Figure {
+    /// `theta_norm.svg`: ‖θ‖_F against t of the runs that report a θ (the others write zeros),
+    /// in the runs' colours; none if no run does.
+    fn theta_norm(&self) -> Option<Figure> {
+        let with_theta: Vec<usize> = (0..self.traces.len())
+            .filter(|&i| self.traces[i].any_nonzero(&["theta_norm".into()]))
+            .collect();
+        if with_theta.is_empty() {
+            return None;
+        }
+        Some(Figure {
             file_name: "theta_norm.svg",
-            title: format!("{title}: adaptive allocation parameters"),
+            title: format!("{}: adaptive allocation parameters", self.title),
             grid: (1, 1),
             panels: vec![time_panel(
                 None,
@@ -448,17 +525,16 @@ fn figures(
                     .iter()
                     .map(|&i| Series {
                         color: color(i),
-                        points: traces[i].xy("t", "theta_norm", 1.0),
+                        points: self.traces[i].xy("t", "theta_norm", 1.0),
                     })
                     .collect(),
             )],
             legend: with_theta
                 .iter()
-                .map(|&i| (labels[i].to_string(), Swatch::Line(color(i))))
+                .map(|&i| (self.labels[i].to_string(), Swatch::Line(color(i))))
                 .collect(),
-        });
+        })
     }
-    out
 }
 
 /// The axis range of some values: their span plus 5 % each side; a span of nothing gets ±1 (or
