@@ -516,7 +516,7 @@ impl VehicleParams {
         fields
     }
 
-    /// Checks that every value is physically plausible (README's "Vehicle parameter file
+    /// Checks that every value is physically plausible (docs/file-formats.md, "Vehicle parameter file
     /// reference" lists the ranges); the error names the field and the reason.
     ///
     /// Every number is checked against its own range first, in the file's order, so a wrong

@@ -4,7 +4,7 @@
 //! Why: the lock-step hands the turn from process to process, never computing in two at once.
 //! On a virtual machine waking a sleeping vCPU is slow (about 30 µs here, `supervisor bench`),
 //! while handing the core to the next process on the same core is a few µs; three blocking
-//! processes on one core then step 2.7 times faster than spread over two (README, Benchmarks),
+//! processes on one core then step 2.7 times faster than spread over two (docs/performance.md, Benchmarks),
 //! and the other core stays free for a monitor or anything else. On bare metal with cheap
 //! wake-ups, spinning on separate cores may be faster: measure with `supervisor bench`.
 //!

@@ -1,6 +1,6 @@
 //! Draws the live monitor (`supervisor monitor --tui`) of the thesis' combined-fault case at
 //! t = 6.5 s into ratatui's headless `TestBackend` and writes the frame as an SVG (one text
-//! element per cell, the terminal's colours), the README's screenshot:
+//! element per cell, the terminal's colours), the screenshot in docs/cli.md:
 //!
 //! ```sh
 //! cargo run --release -p supervisor --example tui_screenshot -- out/monitor.svg

@@ -1,4 +1,4 @@
-//! `supervisor`: runs scenarios and the tools built on them (see README.md, and `--help` for
+//! `supervisor`: runs scenarios and the tools built on them (see README.md and docs/cli.md, and `--help` for
 //! the commands). The work is in the library; this only parses the command line, prints the
 //! error and sets the exit code.
 

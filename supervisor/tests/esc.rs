@@ -129,7 +129,7 @@ fn esc(out: &Path, extra: &[&str]) -> String {
 fn the_series_is_deterministic_and_reports_every_criterion() {
     // A reduced series (CI): the adaptive allocation and the driver alone, the regulation's case
     // and the fault, both directions, 1.5A and 5A (where S5.2.3 applies). The full series is
-    // `supervisor esc` without --k (README).
+    // `supervisor esc` without --k (docs/results-esc.md).
     let extra = [
         "--controller",
         "adaptive,none",

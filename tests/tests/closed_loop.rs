@@ -1,6 +1,6 @@
 //! The closed loop over the eight thesis cases (SPEC section 6), through the supervisor's run,
 //! as tests of what is physically true, not of the thesis' sentences (those are claims; the
-//! README's results section records which reproduce).
+//! docs/results-thesis.md records which reproduce).
 
 use controller::ControllerKind;
 use simulation::record::summary::Summary;
@@ -191,7 +191,7 @@ fn dead_time_in_the_loop_costs_the_adaptive_allocation_tracking_but_not_stabilit
         assert!(!s.spun, "a 20 ms {what} delay spun the car");
         // 20 ms is 20 control periods of dead time: the adaptive law pairs each allocation
         // error with a virtual control 20 periods too new and misadapts (the 3-DOF allocation
-        // spins with 5, README), on top of the lag the loop itself gets. Measured: 2.0 and 1.9
+        // spins with 5, docs/results-dead-time.md), on top of the lag the loop itself gets. Measured: 2.0 and 1.9
         // times the undelayed error. 1.3 times is far above what a different step or rounding
         // could produce, and a delay that was not applied gives 1.0.
         assert!(
@@ -273,7 +273,7 @@ fn an_adaptive_law_told_the_loop_delay_recovers_what_the_delay_cost() {
     );
     // Five control periods of dead time mislead the thesis' law: it pairs the allocation error
     // with the newest v, not with the v of the command that caused it (measured: 6 times the
-    // undelayed error, and a spin). θ frozen loses under 2 % to the same delay (README), so
+    // undelayed error, and a spin). θ frozen loses under 2 % to the same delay (docs/results-dead-time.md), so
     // what the dead time costs the loop itself is small: told the delay, the law must come
     // within 20 % of the undelayed error (measured 2 %), and it must not spin.
     assert!(

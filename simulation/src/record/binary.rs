@@ -29,7 +29,7 @@
 //!
 //! The cost: one record a step whatever `record_every` says (a replay needs every step for the
 //! summary's extremes), 8 bytes of frame and about 920 bytes of numbers (the request, the
-//! truth and the telemetry: ~115 `f64`) a step; see README.md, "`trace.bin` and
+//! truth and the telemetry: ~115 `f64`) a step; see docs/file-formats.md, "`trace.bin` and
 //! `supervisor replay`".
 
 use crate::scenario::{Scenario, resolved};

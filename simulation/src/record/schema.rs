@@ -538,7 +538,10 @@ mod tests {
             } else {
                 format!("`{name}`")
             };
-            assert!(doc.contains(&shown), "docs/file-formats.md does not name {shown}");
+            assert!(
+                doc.contains(&shown),
+                "docs/file-formats.md does not name {shown}"
+            );
         }
     }
 }

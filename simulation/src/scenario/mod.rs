@@ -1,6 +1,6 @@
 //! The scenario file: which model, which vehicle, how long, how fine, and what the driver does.
 //!
-//! A scenario is TOML (the keys are documented in README.md, "Scenario file reference"). It is
+//! A scenario is TOML (the keys are documented in docs/file-formats.md, "Scenario file reference"). It is
 //! read strictly: an unknown key is an error (a typo must not fall back silently to a default),
 //! and so is a key the chosen model or steering kind does not use. Every error names the file, the
 //! field and the reason, and says what is allowed. Paths inside the file (the vehicle) are taken

@@ -21,7 +21,7 @@ use std::path::PathBuf;
 #[allow(rustdoc::broken_intra_doc_links)]
 #[derive(Debug, Args)]
 pub struct RunArgs {
-    /// The scenario file (TOML; see README.md, "Scenario file reference").
+    /// The scenario file (TOML; see docs/file-formats.md, "Scenario file reference").
     pub scenario: PathBuf,
     /// Output directory (created if needed; trace.csv, summary.json and timing.json in it are
     /// replaced).
@@ -65,7 +65,7 @@ pub struct RunArgs {
     #[arg(long)]
     pub no_trace_bin: bool,
     /// Pin the supervisor, the plant and the controller to this CPU core (with --wait block,
-    /// the fastest on a VM whose cross-core wake-ups are slow; see README) [default: no pin].
+    /// the fastest on a VM whose cross-core wake-ups are slow; see docs/performance.md) [default: no pin].
     #[arg(long)]
     pub pin: Option<usize>,
     /// Run in real time at this rate (simulated seconds per wall second; 1 if no rate is given):

@@ -3,7 +3,7 @@
 //! A comparison is easier to judge on a figure than in a table: the thesis shows its results as
 //! the yaw rate against its reference, the path through the obstacle avoidance, the side slip
 //! and the actuators over time. [`plot_runs`] reads the `trace.csv` of one or more runs (columns
-//! by name, see the README's "Outputs") and overlays them, one colour per run and a legend, in
+//! by name, see docs/file-formats.md, "Outputs") and overlays them, one colour per run and a legend, in
 //! these files:
 //!
 //! | file | what | when |

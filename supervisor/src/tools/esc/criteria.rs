@@ -40,7 +40,7 @@
 //! What differs from a proving ground, and why it matters little here: the trace is the plant's
 //! truth, noise-free and without sensor offsets, so S7.11's filters and zeroing have little to
 //! remove (on the thesis' car they move COS 14 ms later, the kink of the steer's end smoothed,
-//! and the ratios by a median 0.003; see the README), and S7.11.3's roll and placement
+//! and the ratios by a median 0.003; see docs/results-esc.md), and S7.11.3's roll and placement
 //! corrections of the accelerometer have nothing to correct: `ay` is the centre of gravity's
 //! lateral acceleration in the body frame, parallel to the road (V̇_y + V_x r), what an
 //! accelerometer there, corrected for roll, measures. The displacement is S5.2.3's double

@@ -38,7 +38,7 @@
 //!
 //! In the simulation the channels are the plant's truth (no noise, no sensor offset, no roll
 //! in an accelerometer that is not there): filtering and zeroing change the criteria little
-//! (measured on the thesis' car: see the README's ESC section), but the run is judged the way a
+//! (measured on the thesis' car: see docs/results-esc.md), but the run is judged the way a
 //! proving ground's run is, and the 14-DOF model's fast wheel and body wiggles are filtered out
 //! of the yaw-rate peak as a proving ground's noise is.
 
