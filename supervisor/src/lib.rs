@@ -6,7 +6,8 @@
 //! - `runtime` (iceoryx2): the wire contract and the three processes' sides of the lock-step,
 //!   and the monitor's side channel.
 //! - [`cli`]: one module per subcommand, and the process's controls (Ctrl-C, stdin).
-//! - [`tools`]: compare, sensitivity, results, plot, tire curves, bench.
+//! - [`tools`]: compare, sensitivity, results, plot, tire curves.
+//! - [`mod@bench`]: round-trip latencies of the transports and the lock-step.
 //!
 //! docs/architecture.md draws the crates and says where each thesis section lives.
 //!
@@ -22,5 +23,6 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod bench;
 pub mod cli;
 pub mod tools;

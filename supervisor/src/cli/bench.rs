@@ -5,7 +5,7 @@
 use super::controls;
 use super::error::CliError;
 use super::options::seconds;
-use crate::tools::bench::{self, BenchError, BenchOptions};
+use crate::bench::{self, BenchError, BenchOptions};
 use clap::Args;
 use runtime::channel::WaitStrategy;
 use runtime::supervisor::DEFAULT_PEER_TIMEOUT;

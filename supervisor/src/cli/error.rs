@@ -66,7 +66,7 @@ pub enum CliError {
     Esc(#[from] Box<crate::tools::esc::EscError>),
     /// A benchmark failed.
     #[error("bench: {0}")]
-    Bench(#[from] Box<crate::tools::bench::BenchError>),
+    Bench(#[from] Box<crate::bench::BenchError>),
     /// The real-time study failed.
     #[error("realtime-study: {0}")]
     RealtimeStudy(#[from] Box<crate::tools::realtime_study::StudyError>),

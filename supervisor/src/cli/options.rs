@@ -142,7 +142,9 @@ impl ValueEnum for ControllerChoice {
 
 #[cfg(test)]
 mod tests {
-    use super::*;
+    // The module by its path: `scripts/module-cycles.py` reads a test module's `super` as the
+    // file's parent, `cli`, which uses this module.
+    use crate::cli::options::*;
 
     /// The names clap reads are the names the types read and write elsewhere.
     #[test]

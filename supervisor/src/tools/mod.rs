@@ -11,12 +11,10 @@
 //! - [`esc`]: FMVSS 126's sine-with-dwell test of any controller.
 //! - [`plot`]: the thesis' figures as SVG.
 //! - [`tire_curve`]: pure-slip magic-formula curves, as CSV.
-//! - [`mod@bench`]: round-trip latencies of the transports and the lock-step.
 //! - [`tui`]: the live terminal monitor (`supervisor monitor --tui`).
 //! - [`export`]: a run's recording as MCAP (`supervisor export --mcap`).
 //! - [`destination`]: where a tool may write a file the user named.
 
-pub mod bench;
 pub mod compare;
 pub mod controller_choice;
 pub mod destination;
