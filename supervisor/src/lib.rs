@@ -6,7 +6,9 @@
 //! - `runtime` (iceoryx2): the wire contract and the three processes' sides of the lock-step,
 //!   and the monitor's side channel.
 //! - [`cli`]: one module per subcommand, and the process's controls (Ctrl-C, stdin).
-//! - [`tools`]: compare, sensitivity, results, plot, tire curves.
+//! - [`studies`]: the study framework (a study as data, its runner, the sweep) and the studies:
+//!   compare, sensitivity, results, esc, realtime.
+//! - [`tools`]: the ESC test, plot, tire curves, the live monitor, MCAP export.
 //! - [`mod@bench`]: round-trip latencies of the transports and the lock-step.
 //!
 //! docs/architecture.md draws the crates and says where each thesis section lives.
@@ -25,4 +27,5 @@
 
 pub mod bench;
 pub mod cli;
+pub mod studies;
 pub mod tools;

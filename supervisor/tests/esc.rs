@@ -7,9 +7,9 @@ use controller::ControllerKind;
 use plant::{ModelKind, VehicleParams};
 use std::path::{Path, PathBuf};
 use supervisor::cli::{Cli, execute};
+use supervisor::studies::runner::Runner;
 use supervisor::tools::esc::characterisation::{STEER_RATE_DEG, characterise};
 use supervisor::tools::esc::{Setup, TEST_SPEED};
-use supervisor::tools::runner::Runner;
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")

@@ -7,7 +7,7 @@ use simulation::record::summary::Summary;
 use simulation::run;
 use simulation::scenario::Scenario;
 
-use supervisor::tools::results::THESIS_CASES as CASES;
+use supervisor::studies::results::THESIS_CASES as CASES;
 
 fn scenario(name: &str) -> Scenario {
     let path =
@@ -205,8 +205,8 @@ fn dead_time_in_the_loop_costs_the_adaptive_allocation_tracking_but_not_stabilit
 
 #[test]
 fn appendix_b_the_adaptive_allocation_stays_stable_with_a_wrong_mass_or_noisy_parameters() {
-    use supervisor::tools::runner::Runner;
-    use supervisor::tools::sensitivity::{Studies, sensitivity};
+    use supervisor::studies::runner::Runner;
+    use supervisor::studies::sensitivity::{Studies, sensitivity};
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios");
     let cases = [
         root.join("3dof_20ms_right_grip_loss.toml"),

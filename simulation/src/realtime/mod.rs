@@ -295,7 +295,7 @@ pub fn periods(steps: u64, ratio: u64) -> u64 {
 
 /// What timing decided over a run, in `summary.json` (`command_timing`) and `timing.json`:
 /// the same in a real-time run and in its replay.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CommandTimingSummary {
     /// Control periods of the run.
     pub control_periods: u64,

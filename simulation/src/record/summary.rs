@@ -19,7 +19,7 @@
 
 use plant::TruthState;
 use plant::signals::{WHEELS, idx};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Running extremes of a run, updated at every step.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -134,8 +134,9 @@ impl Extremes {
 }
 
 /// `summary.json`: what a run was and what came of it. Angles in degrees where the key says
-/// `_deg`, SI units otherwise.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// `_deg`, SI units otherwise. Read back by the tools that read a run's outcome from its files
+/// (the real-time study).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
     /// The scenario's name.
     pub scenario: String,

@@ -73,6 +73,19 @@
 //!
 //! The benchmark is no study (it measures this machine, not a model), so it lives apart from
 //! the studies and the other tools.
+//!
+//! [`CommandSample`]: runtime::wire::CommandSample
+//! [`DEFAULT_WAIT`]: runtime::supervisor::DEFAULT_WAIT
+//! [`Instant`]: std::time::Instant
+//! [`LatencyHistogram`]: simulation::record::latency::LatencyHistogram
+//! [`Layout::Pair`]: runtime::supervisor::Layout::Pair
+//! [`Layout::default`]: runtime::supervisor::Layout::default
+//! [`MeasurementSample`]: runtime::wire::MeasurementSample
+//! [`channel::LIVENESS_PERIOD`]: runtime::channel::LIVENESS_PERIOD
+//! [`channel::Receiver`]: runtime::channel::Receiver
+//! [`channel::Sender`]: runtime::channel::Sender
+//! [`run_multi`]: runtime::supervisor::run_multi
+//! [`run_prefix`]: runtime::services::run_prefix
 
 pub mod echo;
 pub mod error;

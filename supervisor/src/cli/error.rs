@@ -30,16 +30,16 @@ pub enum CliError {
     Replay(#[from] Box<simulation::replay::ReplayError>),
     /// A comparison failed.
     #[error(transparent)]
-    Compare(#[from] Box<crate::tools::compare::CompareError>),
+    Compare(#[from] Box<crate::studies::compare::CompareError>),
     /// The results could not be made.
     #[error("results: {0}")]
-    Results(#[from] Box<crate::tools::results::ResultsError>),
+    Results(#[from] Box<crate::studies::results::ResultsError>),
     /// A sensitivity study failed.
     #[error("sensitivity: {0}")]
-    Sensitivity(#[from] Box<crate::tools::sensitivity::SensitivityError>),
+    Sensitivity(#[from] Box<crate::studies::sensitivity::SensitivityError>),
     /// A sweep step failed.
     #[error("sweep: {0}")]
-    Sweep(#[from] Box<crate::tools::sweep::SweepError>),
+    Sweep(#[from] Box<crate::studies::sweep::SweepError>),
     /// A figure could not be drawn.
     #[error("plot: {0}")]
     Plot(#[from] crate::tools::plot::PlotError),
@@ -69,5 +69,5 @@ pub enum CliError {
     Bench(#[from] Box<crate::bench::BenchError>),
     /// The real-time study failed.
     #[error("realtime-study: {0}")]
-    RealtimeStudy(#[from] Box<crate::tools::realtime_study::StudyError>),
+    RealtimeStudy(#[from] Box<crate::studies::realtime::StudyError>),
 }

@@ -4,6 +4,7 @@
 use super::error::CliError;
 use super::options::choice;
 use super::studies::{JobsArgs, ProcessArgs, runner};
+use crate::studies::esc::Esc;
 use crate::tools::controller_choice::ControllerChoice;
 use crate::tools::esc::{self, Case, Direction, Setup, series};
 use clap::Args;
@@ -18,6 +19,27 @@ use std::path::PathBuf;
 #[allow(rustdoc::broken_intra_doc_links, rustdoc::invalid_html_tags)]
 #[derive(Debug, Args)]
 pub struct EscArgs {
+    /// The test.
+    #[command(flatten)]
+    pub study: EscStudy,
+    /// Output directory: esc.md, esc.csv, characterisation.csv, figures/, and every run under
+    /// runs/<controller>/.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// In-process or three processes.
+    #[command(flatten)]
+    pub processes: ProcessArgs,
+    /// Runs at once.
+    #[command(flatten)]
+    pub jobs: JobsArgs,
+}
+
+/// What `supervisor esc` (and `supervisor sweep esc`) tests.
+// The docs below are also the --help text (clap), where [..] marks units and defaults, not
+// links: rustdoc must not resolve them, and escaping them would show in the help.
+#[allow(rustdoc::broken_intra_doc_links, rustdoc::invalid_html_tags)]
+#[derive(Debug, Args)]
+pub struct EscStudy {
     /// The plant's vehicle file.
     #[arg(long)]
     pub vehicle: PathBuf,
@@ -25,10 +47,6 @@ pub struct EscArgs {
     /// --loop-delay).
     #[arg(long, value_enum, value_delimiter = ',', required = true)]
     pub controller: Vec<ControllerChoice>,
-    /// Output directory: esc.md, esc.csv, characterisation.csv, figures/, and every run under
-    /// runs/<controller>/.
-    #[arg(long)]
-    pub out: PathBuf,
     /// The plant model.
     #[arg(
         long,
@@ -64,12 +82,6 @@ pub struct EscArgs {
     /// periods).
     #[arg(long, default_value_t = 0.0)]
     pub loop_delay: f64,
-    /// In-process or three processes.
-    #[command(flatten)]
-    pub processes: ProcessArgs,
-    /// Runs at once.
-    #[command(flatten)]
-    pub jobs: JobsArgs,
 }
 
 /// Refuses a value of `option` given twice, by the name of its folder (for --k, two amplitudes
@@ -88,95 +100,93 @@ fn twice<S: AsRef<str>>(option: &str, names: &[S]) -> Result<(), CliError> {
 
 /// `supervisor esc`.
 pub fn esc(args: EscArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
-    let model = args.model;
-    let controller_file = args
-        .controller_file
-        .clone()
-        .unwrap_or_else(|| esc::bundled_controller_file(model));
-    if let Some(k) = args.k.iter().find(|k| !(k.is_finite() && **k > 0.0)) {
-        return Err(CliError::Option(format!(
-            "--k: an amplitude in A must be a positive number, got {k}"
-        )));
-    }
-    // A run's folder is named by its case, direction and k (to two decimals), and runs at once
-    // must not share one.
-    twice(
-        "--cases",
-        &args.cases.iter().map(|c| c.name()).collect::<Vec<_>>(),
-    )?;
-    twice(
-        "--directions",
-        &args.directions.iter().map(|d| d.name()).collect::<Vec<_>>(),
-    )?;
-    twice(
-        "--k",
-        &args
-            .k
-            .iter()
-            .map(|k| series::k_folder(*k))
-            .collect::<Vec<_>>(),
-    )?;
-    let options = series::Options {
-        cases: args.cases.clone(),
-        directions: args.directions.clone(),
-        k: (!args.k.is_empty()).then(|| args.k.clone()),
-        keep_traces: args.keep_traces,
-    };
-    // The range and the whole steps are the scenario's to check (its error names the file and
-    // `delay.actuator`); a number it could not even be written as is refused here.
-    if !args.loop_delay.is_finite() {
-        return Err(CliError::Option(format!(
-            "--loop-delay must be a number of seconds, got {}",
-            args.loop_delay
-        )));
-    }
-    let mut setups: Vec<Setup> = Vec::new();
-    for &choice in &args.controller {
-        let name = choice.name();
-        // Each controller's runs go to its own folder, and runs at once must not share one.
-        if setups.iter().any(|s| s.controller == choice) {
-            return Err(CliError::Option(format!(
-                "--controller: {name} is named twice (the two would run into the same folder)"
-            )));
-        }
-        if choice.delay_aware && args.loop_delay <= 0.0 {
-            return Err(CliError::Option(format!(
-                "--controller {name} needs --loop-delay <seconds> above 0: it is the adaptive \
-                 law told the loop's delay, and without one it is `adaptive`"
-            )));
-        }
-        let mut setup =
-            Setup::new(&args.vehicle, model, choice, &controller_file).map_err(Box::new)?;
-        setup.loop_delay = args.loop_delay;
-        if args.friction_limited_reference {
-            let mut limited = setup.clone();
-            limited.friction_limited_reference = true;
-            setups.push(setup);
-            // Only the controllers whose virtual control tracks r_ref use it: the baselines
-            // steer the rear wheels by a gain and the driver alone has no reference.
-            if matches!(
-                choice.kind,
-                ControllerKind::Adaptive | ControllerKind::AdaptiveFrozen | ControllerKind::Wls
-            ) {
-                setups.push(limited);
-            }
-        } else {
-            setups.push(setup);
-        }
-    }
+    let study = args.study.study()?;
     let runner = runner(&args.processes)?;
-    let jobs = args.jobs.jobs();
-    let runs = args.out.join("runs");
-    // Above the progress bar, when there is one.
-    let progress = |line: &str| jobs.progress.suspend(|| eprintln!("{line}"));
-    let all =
-        series::test(&setups, &options, &runner, &jobs, &runs, &progress).map_err(Box::new)?;
-    esc::report::write(&args.out, &setups, &all).map_err(Box::new)?;
-    let _ = write!(stdout, "{}", esc::report::verdicts(&all));
-    let _ = writeln!(
-        stdout,
-        "{}",
-        args.out.join(esc::report::MARKDOWN_FILE).display()
-    );
+    crate::studies::study::run(&study, &runner, &args.out, &args.jobs.jobs(), stdout)
+        .map_err(Box::new)?;
     Ok(())
+}
+
+impl EscStudy {
+    /// The test as a study, every option checked.
+    pub fn study(&self) -> Result<Esc, CliError> {
+        let args = self;
+        let model = args.model;
+        let controller_file = args
+            .controller_file
+            .clone()
+            .unwrap_or_else(|| esc::bundled_controller_file(model));
+        if let Some(k) = args.k.iter().find(|k| !(k.is_finite() && **k > 0.0)) {
+            return Err(CliError::Option(format!(
+                "--k: an amplitude in A must be a positive number, got {k}"
+            )));
+        }
+        // A run's folder is named by its case, direction and k (to two decimals), and runs at once
+        // must not share one.
+        twice(
+            "--cases",
+            &args.cases.iter().map(|c| c.name()).collect::<Vec<_>>(),
+        )?;
+        twice(
+            "--directions",
+            &args.directions.iter().map(|d| d.name()).collect::<Vec<_>>(),
+        )?;
+        twice(
+            "--k",
+            &args
+                .k
+                .iter()
+                .map(|k| series::k_folder(*k))
+                .collect::<Vec<_>>(),
+        )?;
+        let options = series::Options {
+            cases: args.cases.clone(),
+            directions: args.directions.clone(),
+            k: (!args.k.is_empty()).then(|| args.k.clone()),
+            keep_traces: args.keep_traces,
+        };
+        // The range and the whole steps are the scenario's to check (its error names the file and
+        // `delay.actuator`); a number it could not even be written as is refused here.
+        if !args.loop_delay.is_finite() {
+            return Err(CliError::Option(format!(
+                "--loop-delay must be a number of seconds, got {}",
+                args.loop_delay
+            )));
+        }
+        let mut setups: Vec<Setup> = Vec::new();
+        for &choice in &args.controller {
+            let name = choice.name();
+            // Each controller's runs go to its own folder, and runs at once must not share one.
+            if setups.iter().any(|s| s.controller == choice) {
+                return Err(CliError::Option(format!(
+                    "--controller: {name} is named twice (the two would run into the same folder)"
+                )));
+            }
+            if choice.delay_aware && args.loop_delay <= 0.0 {
+                return Err(CliError::Option(format!(
+                    "--controller {name} needs --loop-delay <seconds> above 0: it is the adaptive \
+                 law told the loop's delay, and without one it is `adaptive`"
+                )));
+            }
+            let mut setup =
+                Setup::new(&args.vehicle, model, choice, &controller_file).map_err(Box::new)?;
+            setup.loop_delay = args.loop_delay;
+            if args.friction_limited_reference {
+                let mut limited = setup.clone();
+                limited.friction_limited_reference = true;
+                setups.push(setup);
+                // Only the controllers whose virtual control tracks r_ref use it: the baselines
+                // steer the rear wheels by a gain and the driver alone has no reference.
+                if matches!(
+                    choice.kind,
+                    ControllerKind::Adaptive | ControllerKind::AdaptiveFrozen | ControllerKind::Wls
+                ) {
+                    setups.push(limited);
+                }
+            } else {
+                setups.push(setup);
+            }
+        }
+        Ok(Esc::new(setups, options))
+    }
 }

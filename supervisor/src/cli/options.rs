@@ -22,9 +22,9 @@
 //! ```
 
 use super::error::CliError;
+use crate::studies::realtime::Load;
 use crate::tools::controller_choice::ControllerChoice;
 use crate::tools::esc::{Case, Direction};
-use crate::tools::realtime_study::Load;
 use clap::ValueEnum;
 use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
 use controller::ControllerKind;

@@ -5,11 +5,11 @@
 use super::controls;
 use super::error::CliError;
 use super::options::{choice, seconds};
-use crate::tools::compare::Compare;
-use crate::tools::results::{Parts, Results};
-use crate::tools::runner::Runner;
-use crate::tools::sensitivity::{Sensitivity, Studies};
-use crate::tools::study::Jobs;
+use crate::studies::compare::Compare;
+use crate::studies::jobs::Jobs;
+use crate::studies::results::{Parts, Results};
+use crate::studies::runner::Runner;
+use crate::studies::sensitivity::{Sensitivity, Studies};
 use clap::Args;
 use controller::ControllerKind;
 use runtime::channel::WaitStrategy;
@@ -134,7 +134,7 @@ impl ResultsStudy {
         let dir = self
             .scenario_dir
             .clone()
-            .unwrap_or_else(crate::tools::results::scenario_dir);
+            .unwrap_or_else(crate::studies::results::scenario_dir);
         let mut parts = Parts::thesis(&dir);
         if !self.cases.is_empty() {
             parts = parts.only(&self.cases);
@@ -239,8 +239,7 @@ pub struct SensitivityArgs {
 pub fn compare(args: CompareArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
     let runner = runner(&args.processes)?;
     let study = args.study.study()?;
-    runner
-        .run_study(&study, &args.out, &args.jobs.jobs(), stdout)
+    crate::studies::study::run(&study, &runner, &args.out, &args.jobs.jobs(), stdout)
         .map_err(Box::new)?;
     Ok(())
 }
@@ -249,8 +248,7 @@ pub fn compare(args: CompareArgs, stdout: &mut dyn Write) -> Result<(), CliError
 pub fn results(args: ResultsArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
     let runner = runner(&args.processes)?;
     let study = args.study.study(&runner)?;
-    runner
-        .run_study(&study, &args.out, &args.jobs.jobs(), stdout)
+    crate::studies::study::run(&study, &runner, &args.out, &args.jobs.jobs(), stdout)
         .map_err(Box::new)?;
     Ok(())
 }
@@ -259,8 +257,7 @@ pub fn results(args: ResultsArgs, stdout: &mut dyn Write) -> Result<(), CliError
 pub fn sensitivity(args: SensitivityArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
     let runner = runner(&args.processes)?;
     let study = args.study.study()?;
-    runner
-        .run_study(&study, &args.out, &args.jobs.jobs(), stdout)
+    crate::studies::study::run(&study, &runner, &args.out, &args.jobs.jobs(), stdout)
         .map_err(Box::new)?;
     Ok(())
 }

@@ -1,5 +1,5 @@
 //! `supervisor sweep <study>`: a study case by case, for a cluster's job arrays
-//! ([`crate::tools::sweep`]; `deploy/` has a Slurm script and a Kubernetes manifest). The
+//! ([`crate::studies::sweep`]; `deploy/` has a Slurm script and a Kubernetes manifest). The
 //! study's own arguments follow its name, as for the one-command study, so every step of a
 //! sweep lists the same cases.
 //!
@@ -7,12 +7,15 @@
 //! supervisor sweep results --list                   # 0 compare 3dof_16ms adaptive ...
 //! supervisor sweep results --case 7 --out sweep/    # one case (SLURM_ARRAY_TASK_ID, ...)
 //! supervisor sweep results --collect sweep/         # the tables, or which cases are missing
+//! supervisor sweep esc --vehicle v.toml --controller adaptive,baseline --list
 //! ```
 
 use super::error::CliError;
+use super::esc::EscStudy;
+use super::realtime_study::RealtimeStudyDef;
 use super::studies::{CompareStudy, ProcessArgs, ResultsStudy, SensitivityStudy, runner};
-use crate::tools::study::Study;
-use crate::tools::sweep;
+use crate::studies::study::Study;
+use crate::studies::sweep;
 use clap::{Args, Subcommand};
 use std::io::Write;
 use std::path::PathBuf;
@@ -25,7 +28,7 @@ pub struct SweepArgs {
     pub study: SweepStudy,
 }
 
-/// The studies a sweep knows (a new study adds its variant here: [`crate::tools::study`]).
+/// The studies a sweep knows (a new study adds its variant here: [`crate::studies::study`]).
 #[derive(Debug, Subcommand)]
 pub enum SweepStudy {
     /// `compare`'s cases: every controller over the scenarios.
@@ -51,6 +54,25 @@ pub enum SweepStudy {
         /// The cases.
         #[command(flatten)]
         study: ResultsStudy,
+        /// What to do.
+        #[command(flatten)]
+        step: Step,
+    },
+    /// `esc`'s cases: a controller's whole test each.
+    Esc {
+        /// The cases.
+        #[command(flatten)]
+        study: EscStudy,
+        /// What to do.
+        #[command(flatten)]
+        step: Step,
+    },
+    /// `realtime-study`'s cases, run one at a time (each measures the machine's timing; a
+    /// delay-aware case needs the adaptive case before it).
+    RealtimeStudy {
+        /// The cases.
+        #[command(flatten)]
+        study: RealtimeStudyDef,
         /// What to do.
         #[command(flatten)]
         step: Step,
@@ -102,6 +124,14 @@ pub fn sweep(args: SweepArgs, stdout: &mut dyn Write) -> Result<(), CliError> {
         }
         SweepStudy::Results { study, step } => {
             let study = study.study(&runner(&step.processes)?)?;
+            one_step(&study, step, stdout)
+        }
+        SweepStudy::Esc { study, step } => {
+            let study = study.study()?;
+            one_step(&study, step, stdout)
+        }
+        SweepStudy::RealtimeStudy { study, step } => {
+            let study = study.study()?;
             one_step(&study, step, stdout)
         }
     }

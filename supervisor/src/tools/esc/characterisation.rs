@@ -32,7 +32,7 @@
 //! `supervisor/tests/esc.rs` derives both from the linear bicycle model.
 
 use super::{Case, Direction, EscError, STEER_START, Setup, TraceSignals, run_case};
-use crate::tools::runner::Runner;
+use crate::studies::runner::Runner;
 use std::path::Path;
 
 /// S7.6: the steering-wheel rate of the ramp \[deg/s\].
@@ -47,7 +47,7 @@ pub const FIT_TO_G: f64 = 0.375;
 pub const A_AT_G: f64 = 0.3;
 
 /// The fit of one direction's slowly increasing steer.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Fit {
     /// The first steer's direction.
     pub direction: Direction,
@@ -65,7 +65,7 @@ pub struct Fit {
 }
 
 /// A from both directions.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Characterisation {
     /// A \[deg\]: the mean of the directions' |A|, rounded to 0.1° (S7.6.1).
     pub a_deg: f64,

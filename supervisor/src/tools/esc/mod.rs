@@ -13,6 +13,9 @@
 //! 3. [`criteria`]: S5.2.1-S5.2.3 computed from each run's `trace.csv`;
 //! 4. [`report`]: the table (Markdown, CSV) and the figures of the worst run.
 //!
+//! [`stored`] keeps the results as JSON for a sweep (`supervisor sweep esc`,
+//! [`crate::studies::esc`]).
+//!
 //! Beyond the regulation, the same series can run with a fault (the rear-right wheel's traction
 //! and steering at 10 % from the start) and on a low-grip road ([`Case`]): the standard tests a
 //! healthy car on a dry surface.
@@ -28,9 +31,10 @@ pub mod figure;
 pub mod processing;
 pub mod report;
 pub mod series;
+pub mod stored;
 
+use crate::studies::runner::Runner;
 use crate::tools::controller_choice::ControllerChoice;
-use crate::tools::runner::Runner;
 use plant::{ModelKind, VehicleParams};
 use simulation::record::TRACE_FILE;
 use simulation::record::reader::{TraceError, TraceReader};
@@ -113,10 +117,13 @@ pub enum EscError {
     /// A run was never started: an earlier one failed first (whose error is reported instead).
     #[error("{0}: not run")]
     NotRun(String),
+    /// A controller's test, run as a case of the study ([`crate::studies::esc`]), failed.
+    #[error(transparent)]
+    Case(#[from] crate::studies::study::CaseError),
 }
 
 /// A series' conditions: the regulation's, or one of the cases beyond it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Case {
     /// The regulation's: a healthy car on a dry road.
     Regulation,
@@ -179,7 +186,7 @@ impl Case {
 }
 
 /// The first steer's direction (S7.9: one series counterclockwise, one clockwise).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Direction {
     /// Counterclockwise first: to the left (positive angles).
     Left,

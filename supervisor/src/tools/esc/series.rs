@@ -22,8 +22,8 @@
 use super::characterisation::{self, Characterisation};
 use super::criteria::{self, DISPLACEMENT_FROM_K, Limits, Metrics, Verdict};
 use super::{Case, Direction, EscError, STEER_START, Setup, TraceSignals, run_case};
-use crate::tools::runner::Runner;
-use crate::tools::study::Jobs;
+use crate::studies::jobs::Jobs;
+use crate::studies::runner::Runner;
 use simulation::record::TRACE_FILE;
 use simulation::scenario::Scenario;
 use std::path::{Path, PathBuf};
@@ -112,7 +112,7 @@ pub fn amplitudes(a_deg: f64) -> Vec<(f64, f64)> {
 }
 
 /// One run of a series.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RunResult {
     /// The first steer's direction.
     pub direction: Direction,
@@ -121,12 +121,15 @@ pub struct RunResult {
     /// The steering-wheel amplitude \[deg\].
     pub amplitude_deg: f64,
     /// The criteria's numbers and verdict, or why there are none (the run failed).
+    #[serde(with = "super::stored::outcome")]
     pub outcome: Result<(Metrics, Verdict), String>,
     /// The largest |β| of the run \[deg\] (0 for a failed run without a trace).
+    #[serde(with = "super::stored::float")]
     pub max_side_slip_deg: f64,
     /// The centre of gravity's offset at BOS + 1.07 s from the straight line it drove on at
     /// BOS, in the direction of the first steer \[m\] ([`TraceSignals::path_offset`]); `None`
     /// where the run gave no criteria.
+    #[serde(with = "super::stored::float_option")]
     pub path_offset_m: Option<f64>,
     /// Whether the steering-wheel rate held above 75°/s for 200 ms at the zeroing range's end
     /// (S7.11.5; [`super::processing::Processed::onset_held`]); `None` where the run gave no
@@ -166,7 +169,7 @@ impl RunResult {
 }
 
 /// A controller's series under one case.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SeriesResult {
     /// The controller's label ([`Setup::label`]).
     pub controller: String,
@@ -176,6 +179,7 @@ pub struct SeriesResult {
     /// case: the amplitudes are the same in every case).
     pub characterisation: Characterisation,
     /// The criteria's limits.
+    #[serde(with = "super::stored::LimitsDef")]
     pub limits: Limits,
     /// The runs, direction by direction, by amplitude.
     pub runs: Vec<RunResult>,

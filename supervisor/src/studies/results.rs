@@ -14,9 +14,11 @@
 //! `--jobs` at once, or case by case with `supervisor sweep results` ([`super::study`]).
 
 use super::compare::{Compare, CompareError};
+use super::jobs::Jobs;
 use super::runner::Runner;
+use super::runs::{RunOutcome, Runs};
 use super::sensitivity::{Sensitivity, SensitivityError, Studies};
-use super::study::{Case, CaseError, Jobs, Outcome, Study};
+use super::study::{self, Case, CaseError, Study};
 use controller::ControllerKind;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -134,7 +136,7 @@ pub struct Results {
     appendix_b: Sensitivity,
     dead_time: Sensitivity,
     /// Every part's cases, their folders and descriptions prefixed with the part's.
-    cases: Vec<Case>,
+    runs: Runs,
     /// How the runs run, for `results.md` when there are none to say it.
     runner: &'static str,
     /// The comparison's cases, for the figures' links.
@@ -160,23 +162,15 @@ impl Results {
             ..Studies::default()
         };
         let dead_time = Sensitivity::new(&parts.dead_time, &dead).map_err(Box::new)?;
-        let mut cases = Vec::new();
-        for (dir, part) in [
-            (COMPARE_DIR, compare.cases()),
-            (APPENDIX_B_DIR, appendix_b.cases()),
-            (DEAD_TIME_DIR, dead_time.cases()),
-        ] {
-            cases.extend(part.iter().map(|c| Case {
-                description: format!("{dir} {}", c.description),
-                dir: Path::new(dir).join(&c.dir),
-                scenario: c.scenario.clone(),
-            }));
-        }
+        let mut runs = Runs::default();
+        runs.extend_under(COMPARE_DIR, compare.runs());
+        runs.extend_under(APPENDIX_B_DIR, appendix_b.runs());
+        runs.extend_under(DEAD_TIME_DIR, dead_time.runs());
         Ok(Self {
             compare,
             appendix_b,
             dead_time,
-            cases,
+            runs,
             runner: runner.describe(),
             compare_files: parts.compare.clone(),
         })
@@ -184,6 +178,7 @@ impl Results {
 }
 
 impl Study for Results {
+    type Outcome = RunOutcome;
     type Error = ResultsError;
 
     fn name(&self) -> &'static str {
@@ -191,14 +186,22 @@ impl Study for Results {
     }
 
     fn cases(&self) -> &[Case] {
-        &self.cases
+        self.runs.cases()
+    }
+
+    fn fingerprint(&self, index: usize) -> Result<String, String> {
+        self.runs.fingerprint(index)
+    }
+
+    fn run_case(&self, index: usize, out: &Path, runner: &Runner) -> Result<RunOutcome, CaseError> {
+        self.runs.run(index, out, runner)
     }
 
     /// Each part's tables into its folder, and `results.md`; prints its path on `w`.
     fn merge(
         &self,
         out: &Path,
-        outcomes: &[Outcome],
+        outcomes: &[RunOutcome],
         w: &mut dyn Write,
     ) -> Result<(), ResultsError> {
         let n = self.compare.cases().len();
@@ -226,7 +229,7 @@ impl Study for Results {
         let mut md = String::new();
         md.push_str(&format!(
             "# Results\n\nMade by `supervisor results`; every run is {} and ",
-            Runner::describe_outcomes(outcomes, self.runner)
+            RunOutcome::describe(outcomes, self.runner)
         ));
         md.push_str("deterministic (but for the wall-time column).\n\n");
         md.push_str("## Every controller over the cases\n\n");
@@ -265,6 +268,6 @@ pub fn results(
     jobs: &Jobs,
 ) -> Result<PathBuf, ResultsError> {
     let study = Results::new(parts, runner)?;
-    runner.run_study(&study, out, jobs, &mut std::io::sink())?;
+    study::run(&study, runner, out, jobs, &mut std::io::sink())?;
     Ok(out.join(RESULTS_FILE))
 }

@@ -14,27 +14,33 @@
 //! processes on the node it was given.
 
 use super::runner::Runner;
-use super::study::{Case, CaseError, Outcome, Study};
+use super::study::{CaseError, Study};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// The outcome of a case, in its folder.
 pub const CASE_FILE: &str = "sweep-case.json";
 
-/// What [`CASE_FILE`] holds: whose outcome it is, and the outcome.
+/// While a case of a study whose cases run one at a time ([`Study::one_at_a_time`]) runs, this
+/// file in the sweep's output directory says which (removed when it ends).
+pub const LOCK_FILE: &str = "sweep-running.lock";
+
+/// What [`CASE_FILE`] holds: whose outcome it is, and the outcome (the study's own
+/// [`Study::Outcome`]).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct CaseFile {
+pub struct CaseFile<O> {
     /// The study's name.
     pub study: String,
     /// The case's index in the study.
     pub index: usize,
     /// The case's description.
     pub description: String,
-    /// SHA-256 of everything the case's run was built from ([`fingerprint`]): a case file left
-    /// by another definition of the study (another seed, an edited vehicle file) is refused.
+    /// SHA-256 of everything the case was built from ([`Study::fingerprint`]): a case file
+    /// left by another definition of the study (another seed, an edited vehicle file) is
+    /// refused.
     pub scenario_sha256: String,
     /// What the study's tables need of it.
-    pub outcome: Outcome,
+    pub outcome: O,
 }
 
 /// Why a sweep step failed.
@@ -90,23 +96,85 @@ pub enum SweepError {
     /// The study's tables could not be written.
     #[error("{0}")]
     Study(Box<dyn std::error::Error + Send + Sync>),
+    /// Another case of a study whose cases run one at a time is running in the same output
+    /// directory (or its lock was left by a case that was killed).
+    #[error(
+        "{study}: case {index} refused: {lock} exists, another case runs there now (or one \
+         was killed: remove the file); its cases run one at a time: {reason}"
+    )]
+    Busy {
+        study: &'static str,
+        index: usize,
+        lock: String,
+        reason: &'static str,
+    },
     /// Standard output could not be written.
     #[error("cannot write to standard output: {0}")]
     Stdout(std::io::Error),
 }
 
-/// The case's fingerprint: SHA-256 of its resolved run (the scenario as changed by the study,
-/// its vehicle, its controller file and model), without the scenario file's path, which may
-/// differ between the nodes that ran the cases and the one that collects them.
-pub fn fingerprint(case: &Case) -> Result<String, SweepError> {
-    let mut s = case.scenario.clone();
-    s.file = PathBuf::new();
-    simulation::record::binary::digest(&s)
-        .map(|d| simulation::record::binary::hex(&d))
-        .map_err(|e| SweepError::Fingerprint {
-            case: case.description.clone(),
-            reason: e.to_string(),
+/// The fingerprint of case `index` of `study` ([`Study::fingerprint`]).
+pub fn fingerprint<S: Study>(study: &S, index: usize) -> Result<String, SweepError> {
+    study
+        .fingerprint(index)
+        .map_err(|reason| SweepError::Fingerprint {
+            case: study
+                .cases()
+                .get(index)
+                .map_or_else(|| format!("case {index}"), |c| c.description.clone()),
+            reason,
         })
+}
+
+/// The lock of a study whose cases run one at a time: [`LOCK_FILE`] made new, removed when
+/// dropped.
+struct Lock(PathBuf);
+
+impl Lock {
+    fn take<S: Study>(
+        study: &S,
+        index: usize,
+        out: &Path,
+        reason: &'static str,
+    ) -> Result<Self, SweepError> {
+        let file = out.join(LOCK_FILE);
+        let name = || file.display().to_string();
+        std::fs::create_dir_all(out).map_err(|e| SweepError::Write {
+            file: out.display().to_string(),
+            reason: e.to_string(),
+        })?;
+        match std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&file)
+        {
+            Ok(mut f) => {
+                let _ = writeln!(
+                    f,
+                    "{} case {index}, process {}",
+                    study.name(),
+                    std::process::id()
+                );
+                Ok(Self(file))
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => Err(SweepError::Busy {
+                study: study.name(),
+                index,
+                lock: name(),
+                reason,
+            }),
+            Err(e) => Err(SweepError::Write {
+                file: name(),
+                reason: e.to_string(),
+            }),
+        }
+    }
+}
+
+impl Drop for Lock {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.0);
+    }
 }
 
 /// Indices as ranges: `0, 3-5, 9`.
@@ -138,7 +206,8 @@ pub fn list<S: Study>(study: &S, w: &mut dyn Write) -> Result<(), SweepError> {
 
 /// Runs case `index` of `study` into its folder under `out` and writes its [`CASE_FILE`]
 /// there; the folder. An earlier case file there is removed first, so a failed rerun leaves
-/// none.
+/// none. A study whose cases run one at a time refuses a case while another runs under `out`
+/// ([`LOCK_FILE`]).
 pub fn run_case<S: Study>(
     study: &S,
     index: usize,
@@ -163,8 +232,12 @@ pub fn run_case<S: Study>(
             });
         }
     }
-    let scenario_sha256 = fingerprint(case)?;
-    let outcome = runner.run_case(case, out)?;
+    let scenario_sha256 = fingerprint(study, index)?;
+    let _lock = match study.one_at_a_time() {
+        Some(reason) => Some(Lock::take(study, index, out, reason)?),
+        None => None,
+    };
+    let outcome = study.run_case(index, out, runner)?;
     let record = CaseFile {
         study: study.name().to_string(),
         index,
@@ -202,10 +275,11 @@ pub fn collect<S: Study>(study: &S, dir: &Path, w: &mut dyn Write) -> Result<(),
                 });
             }
         };
-        let record: CaseFile = serde_json::from_str(&text).map_err(|e| SweepError::Read {
-            file: name(),
-            reason: e.to_string(),
-        })?;
+        let record: CaseFile<S::Outcome> =
+            serde_json::from_str(&text).map_err(|e| SweepError::Read {
+                file: name(),
+                reason: e.to_string(),
+            })?;
         for (field, expected, found) in [
             ("study", study.name().to_string(), record.study.clone()),
             ("index", index.to_string(), record.index.to_string()),
@@ -216,7 +290,7 @@ pub fn collect<S: Study>(study: &S, dir: &Path, w: &mut dyn Write) -> Result<(),
             ),
             (
                 "scenario_sha256",
-                fingerprint(case)?,
+                fingerprint(study, index)?,
                 record.scenario_sha256.clone(),
             ),
         ] {
@@ -247,6 +321,7 @@ pub fn collect<S: Study>(study: &S, dir: &Path, w: &mut dyn Write) -> Result<(),
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::studies::runs::RunOutcome;
 
     #[test]
     fn missing_cases_read_as_ranges() {
@@ -277,7 +352,7 @@ mod tests {
                 index: k,
                 description: "x".into(),
                 scenario_sha256: "0".repeat(64),
-                outcome: Outcome {
+                outcome: RunOutcome {
                     spun: k % 2 == 0,
                     max_abs_side_slip_deg: v,
                     yaw_rate_rms_error: v / 7.0,
@@ -291,8 +366,8 @@ mod tests {
                 },
             };
             let text = serde_json::to_string_pretty(&record).unwrap();
-            let back: CaseFile = serde_json::from_str(&text).unwrap();
-            let bits = |o: &Outcome| {
+            let back: CaseFile<RunOutcome> = serde_json::from_str(&text).unwrap();
+            let bits = |o: &RunOutcome| {
                 [
                     o.max_abs_side_slip_deg,
                     o.yaw_rate_rms_error,

@@ -1,7 +1,7 @@
 //! Where a batch tool runs its cases: in this process, or each case as three processes (the
 //! plant and the controller receive the case as it is in memory, so a study's changed mass,
 //! noise or delay runs across processes with the same bytes as in one); and how many at once
-//! ([`Runner::run_all`], or [`Runner::run_each`] for cases that are more than a scenario).
+//! ([`Runner::run_each`]).
 //!
 //! Parallel cases are threads of this process, a small pool that takes the next case index from
 //! a counter. Each case writes only into its own folder and its outcome goes to its index's
@@ -14,7 +14,7 @@
 //! (its launches inherit it): on 2 cores with 2 jobs, each case's three processes take turns on
 //! one core, instead of every case's plant and controller piling onto the last core.
 
-use super::study::{Case, CaseError, Jobs, Outcome, Study};
+use super::jobs::Jobs;
 use runtime::supervisor::{Layout, MultiOptions, run_multi};
 use simulation::run::{self, Controls, Outputs, RunError, RunReport};
 use simulation::scenario::Scenario;
@@ -53,36 +53,7 @@ impl Runner {
         }
     }
 
-    /// Runs `case` into its folder under `out`: its outcome.
-    pub fn run_case(&self, case: &Case, out: &Path) -> Result<Outcome, CaseError> {
-        self.run(&case.scenario, &out.join(&case.dir))
-            .map(|report| Outcome::of(&report, matches!(self, Runner::Processes { .. })))
-            .map_err(|source| CaseError::Run {
-                case: case.description.clone(),
-                source: Box::new(source),
-            })
-    }
-
-    /// Runs every case into its folder under `out`, `jobs.count` at once, and returns their
-    /// outcomes in the cases' order. After a failure no further case starts; those running
-    /// finish, and the error is that of the first failed case in the cases' order.
-    pub fn run_all(
-        &self,
-        cases: &[Case],
-        out: &Path,
-        jobs: &Jobs,
-    ) -> Result<Vec<Outcome>, CaseError> {
-        self.run_each(
-            cases,
-            jobs,
-            |case| self.run_case(case, out),
-            |case| CaseError::NotRun {
-                case: case.description.clone(),
-            },
-        )
-    }
-
-    /// Calls `work` on every item, `jobs.count` at once on the workers of [`Runner::run_all`]
+    /// Calls `work` on every item, `jobs.count` at once on a small pool of workers
     /// (each on its share of the cores), and returns the results in the items' order, whichever
     /// finished first: for a tool whose cases are more than a scenario (a case that also judges
     /// its trace, a case of several runs). After an error no further item starts; those running
@@ -172,31 +143,6 @@ impl Runner {
             return Vec::new();
         }
         shares(&cores, workers)
-    }
-
-    /// Runs every case of `study` into `out` (`jobs` at once) and merges the outcomes into its
-    /// tables: the one-command study.
-    pub fn run_study<S: Study>(
-        &self,
-        study: &S,
-        out: &Path,
-        jobs: &Jobs,
-        w: &mut dyn std::io::Write,
-    ) -> Result<(), S::Error> {
-        let outcomes = self.run_all(study.cases(), out, jobs)?;
-        study.merge(out, &outcomes, w)
-    }
-
-    /// How `outcomes` ran, for a report: as [`Runner::describe`] says, or both ways when a
-    /// collected sweep mixed them; `fallback` when there are none.
-    pub fn describe_outcomes(outcomes: &[Outcome], fallback: &'static str) -> &'static str {
-        let processes = outcomes.iter().filter(|o| o.processes).count();
-        match processes {
-            _ if outcomes.is_empty() => fallback,
-            0 => Runner::InProcess.describe(),
-            n if n == outcomes.len() => "in three processes",
-            _ => "in-process or in three processes (case by case)",
-        }
     }
 
     /// "in-process" or "in three processes", for reports.

@@ -8,14 +8,17 @@
 //! `summary.json` and the wall time per step (also as `<out>/compare.csv`). Runs are
 //! deterministic, so the table is too, but for the time column. The thesis' figures of each
 //! scenario, the adaptive allocation against the baseline and the driver alone, go to
-//! `<out>/<scenario>/figures/` ([`super::plot`]).
+//! `<out>/<scenario>/figures/` ([`crate::tools::plot`]).
 //!
 //! The comparison is a [`Study`] ([`Compare`]): its cases run one after another, `--jobs` at
-//! once, or case by case with `supervisor sweep compare` ([`super::study`]), the same tables
+//! once, or case by case with `supervisor sweep compare` ([`super::study`], [`super::sweep`]), the same tables
 //! out.
 
+use super::jobs::Jobs;
 use super::runner::Runner;
-use super::study::{Case, CaseError, Jobs, Outcome, Study};
+use super::runs::{RunOutcome, Runs};
+use super::study::{self, Case, CaseError, Study};
+use crate::tools::plot;
 use controller::ControllerKind;
 use simulation::scenario::{Scenario, ScenarioError};
 use std::io::Write;
@@ -35,7 +38,7 @@ pub enum CompareError {
     Case(#[from] CaseError),
     /// A figure could not be drawn.
     #[error(transparent)]
-    Plot(#[from] super::plot::PlotError),
+    Plot(#[from] plot::PlotError),
     /// The output directory could not be created.
     #[error("{dir}: cannot create the output directory: {source}")]
     OutputDir { dir: String, source: std::io::Error },
@@ -102,7 +105,7 @@ pub struct Compare {
     /// The scenarios as read.
     bases: Vec<Scenario>,
     /// Every case, and its scenario's name and controller.
-    cases: Vec<Case>,
+    runs: Runs,
     keys: Vec<(String, ControllerKind)>,
 }
 
@@ -111,18 +114,18 @@ impl Compare {
     pub fn new(scenarios: &[PathBuf]) -> Result<Self, CompareError> {
         let mut me = Self {
             bases: Vec::new(),
-            cases: Vec::new(),
+            runs: Runs::default(),
             keys: Vec::new(),
         };
         for path in scenarios {
             let base = Scenario::from_file(path).map_err(Box::new)?;
             for kind in ControllerKind::ALL {
                 let s = base.clone().with_controller(kind).map_err(Box::new)?;
-                me.cases.push(Case {
-                    description: format!("{} {}", s.name, kind.name()),
-                    dir: Path::new(&s.name).join(kind.name()),
-                    scenario: s.clone(),
-                });
+                me.runs.push(
+                    format!("{} {}", s.name, kind.name()),
+                    Path::new(&s.name).join(kind.name()),
+                    s.clone(),
+                );
                 me.keys.push((s.name, kind));
             }
             me.bases.push(base);
@@ -131,7 +134,15 @@ impl Compare {
     }
 }
 
+impl Compare {
+    /// The cases' runs (for a study made of studies).
+    pub fn runs(&self) -> &Runs {
+        &self.runs
+    }
+}
+
 impl Study for Compare {
+    type Outcome = RunOutcome;
     type Error = CompareError;
 
     fn name(&self) -> &'static str {
@@ -139,14 +150,22 @@ impl Study for Compare {
     }
 
     fn cases(&self) -> &[Case] {
-        &self.cases
+        self.runs.cases()
+    }
+
+    fn fingerprint(&self, index: usize) -> Result<String, String> {
+        self.runs.fingerprint(index)
+    }
+
+    fn run_case(&self, index: usize, out: &Path, runner: &Runner) -> Result<RunOutcome, CaseError> {
+        self.runs.run(index, out, runner)
     }
 
     /// The table on `w` and as `compare.csv`, and each scenario's figures.
     fn merge(
         &self,
         out: &Path,
-        outcomes: &[Outcome],
+        outcomes: &[RunOutcome],
         w: &mut dyn Write,
     ) -> Result<(), CompareError> {
         std::fs::create_dir_all(out).map_err(|source| CompareError::OutputDir {
@@ -193,14 +212,14 @@ impl Study for Compare {
             rows.push(row);
         }
         for base in &self.bases {
-            let figures: Vec<super::plot::Run> = FIGURE_CONTROLLERS
+            let figures: Vec<plot::Run> = FIGURE_CONTROLLERS
                 .iter()
-                .map(|k| super::plot::Run {
+                .map(|k| plot::Run {
                     label: k.name().to_string(),
                     dir: out.join(&base.name).join(k.name()),
                 })
                 .collect();
-            super::plot::plot_runs(
+            plot::plot_runs(
                 &figures,
                 &out.join(&base.name).join("figures"),
                 &base.name,
@@ -217,12 +236,12 @@ impl Study for Compare {
 }
 
 /// Runs every controller over `scenarios` one case at a time, writing outputs under `out`, and
-/// the table to `w` ([`Compare`] run by [`Runner::run_study`], which also runs cases at once).
+/// the table to `w` ([`Compare`] run by [`study::run`], which also runs cases at once).
 pub fn compare(
     scenarios: &[PathBuf],
     out: &Path,
     runner: &Runner,
     w: &mut dyn Write,
 ) -> Result<(), CompareError> {
-    runner.run_study(&Compare::new(scenarios)?, out, &Jobs::one(), w)
+    study::run(&Compare::new(scenarios)?, runner, out, &Jobs::one(), w)
 }

@@ -26,8 +26,10 @@
 //! The studies are a [`Study`] ([`Sensitivity`]): their cases run one after another, `--jobs`
 //! at once, or case by case with `supervisor sweep sensitivity` ([`super::study`]).
 
+use super::jobs::Jobs;
 use super::runner::Runner;
-use super::study::{Case, CaseError, Jobs, Outcome, Study};
+use super::runs::{RunOutcome, Runs};
+use super::study::{Case, CaseError, Study};
 use controller::ControllerKind;
 use plant::VehicleParams;
 use simulation::scenario::{Scenario, ScenarioError};
@@ -213,7 +215,7 @@ fn variants(s: &Scenario, studies: &Studies) -> Result<Vec<(String, Scenario)>, 
 /// mass, noise, delays), a case into `<scenario>/<controller>/<study>/`.
 #[derive(Debug, Clone)]
 pub struct Sensitivity {
-    cases: Vec<Case>,
+    runs: Runs,
     /// Each case's scenario name, controller and study name.
     keys: Vec<(String, ControllerKind, String)>,
 }
@@ -238,7 +240,7 @@ impl Sensitivity {
             )));
         }
         let mut me = Self {
-            cases: Vec::new(),
+            runs: Runs::default(),
             keys: Vec::new(),
         };
         for path in scenarios {
@@ -246,11 +248,11 @@ impl Sensitivity {
             for &kind in &studies.controllers {
                 let s = base.clone().with_controller(kind).map_err(Box::new)?;
                 for (study, v) in variants(&s, studies)? {
-                    me.cases.push(Case {
-                        description: format!("{} {} {study}", s.name, kind.name()),
-                        dir: Path::new(&s.name).join(kind.name()).join(&study),
-                        scenario: v,
-                    });
+                    me.runs.push(
+                        format!("{} {} {study}", s.name, kind.name()),
+                        Path::new(&s.name).join(kind.name()).join(&study),
+                        v,
+                    );
                     me.keys.push((s.name.clone(), kind, study));
                 }
             }
@@ -259,7 +261,15 @@ impl Sensitivity {
     }
 }
 
+impl Sensitivity {
+    /// The cases' runs (for a study made of studies).
+    pub fn runs(&self) -> &Runs {
+        &self.runs
+    }
+}
+
 impl Study for Sensitivity {
+    type Outcome = RunOutcome;
     type Error = SensitivityError;
 
     fn name(&self) -> &'static str {
@@ -267,14 +277,22 @@ impl Study for Sensitivity {
     }
 
     fn cases(&self) -> &[Case] {
-        &self.cases
+        self.runs.cases()
+    }
+
+    fn fingerprint(&self, index: usize) -> Result<String, String> {
+        self.runs.fingerprint(index)
+    }
+
+    fn run_case(&self, index: usize, out: &Path, runner: &Runner) -> Result<RunOutcome, CaseError> {
+        self.runs.run(index, out, runner)
     }
 
     /// The table on `w` and as `sensitivity.csv`.
     fn merge(
         &self,
         out: &Path,
-        outcomes: &[Outcome],
+        outcomes: &[RunOutcome],
         w: &mut dyn Write,
     ) -> Result<(), SensitivityError> {
         std::fs::create_dir_all(out).map_err(|source| SensitivityError::OutputDir {
@@ -311,7 +329,7 @@ impl Study for Sensitivity {
 }
 
 /// The table's rows: each case's names beside its outcome.
-fn rows(keys: &[(String, ControllerKind, String)], outcomes: &[Outcome]) -> Vec<Row> {
+fn rows(keys: &[(String, ControllerKind, String)], outcomes: &[RunOutcome]) -> Vec<Row> {
     keys.iter()
         .zip(outcomes)
         .map(|((scenario, kind, study), m)| Row {
@@ -328,8 +346,8 @@ fn rows(keys: &[(String, ControllerKind, String)], outcomes: &[Outcome]) -> Vec<
 }
 
 /// Runs the studies over `scenarios` one case at a time, writing outputs under `out`, and a
-/// Markdown table to `w` ([`Sensitivity`] run by [`Runner::run_study`], which also runs cases
-/// at once); the table's rows.
+/// Markdown table to `w` ([`Sensitivity`] run by [`super::study::run`], which also runs
+/// cases at once); the table's rows.
 pub fn sensitivity(
     scenarios: &[PathBuf],
     out: &Path,
@@ -338,7 +356,7 @@ pub fn sensitivity(
     w: &mut dyn Write,
 ) -> Result<Vec<Row>, SensitivityError> {
     let study = Sensitivity::new(scenarios, studies)?;
-    let outcomes = runner.run_all(study.cases(), out, &Jobs::one())?;
+    let outcomes = study.run_all(out, runner, &Jobs::one())?;
     study.merge(out, &outcomes, w)?;
     Ok(rows(&study.keys, &outcomes))
 }
