@@ -145,3 +145,72 @@ pub mod outcome {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::tools::esc::Direction;
+    use crate::tools::esc::criteria::{Metrics, Verdict};
+    use crate::tools::esc::series::RunResult;
+    use std::path::PathBuf;
+
+    /// A run's numbers come back from JSON with their bits, a NaN and an infinity included
+    /// (JSON has neither), and a failed run with its reason.
+    #[test]
+    fn a_run_comes_back_from_json_bit_for_bit() {
+        let metrics = Metrics {
+            direction: -1.0,
+            beginning_of_steer: 1.0 / 3.0,
+            completion_of_steer: 0.1 + 0.2,
+            first_peak_yaw_rate: f64::INFINITY,
+            first_peak_time: 2.225073858507201e-308,
+            ratio_1_00: f64::NAN,
+            ratio_1_75: 0.30000000000000004,
+            displacement: 1.7976931348623157e308,
+        };
+        let verdict = Verdict {
+            yaw_1_00: false,
+            yaw_1_75: true,
+            displacement: None,
+        };
+        let judged = RunResult {
+            direction: Direction::Right,
+            k: 2.5,
+            amplitude_deg: 40.0,
+            outcome: Ok((metrics, verdict)),
+            max_side_slip_deg: f64::NAN,
+            path_offset_m: Some(f64::NEG_INFINITY),
+            zeroing_onset_held: Some(true),
+            dir: PathBuf::from("runs/adaptive/regulation/right/k02.50"),
+        };
+        let failed = RunResult {
+            outcome: Err("the run failed: spun".into()),
+            path_offset_m: None,
+            // NaN is no NaN's equal: the failed run compares whole.
+            max_side_slip_deg: 0.0,
+            ..judged.clone()
+        };
+        let text = serde_json::to_string(&[&judged, &failed]).unwrap();
+        let back: Vec<RunResult> = serde_json::from_str(&text).unwrap();
+        let bits = |m: &Metrics| {
+            [
+                m.direction,
+                m.beginning_of_steer,
+                m.completion_of_steer,
+                m.first_peak_yaw_rate,
+                m.first_peak_time,
+                m.ratio_1_00,
+                m.ratio_1_75,
+                m.displacement,
+            ]
+            .map(f64::to_bits)
+        };
+        let Ok((m, v)) = &back[0].outcome else {
+            panic!("{:?}", back[0].outcome)
+        };
+        assert_eq!(bits(m), bits(&metrics));
+        assert_eq!(*v, verdict);
+        assert!(back[0].max_side_slip_deg.is_nan());
+        assert_eq!(back[0].path_offset_m, Some(f64::NEG_INFINITY));
+        assert_eq!(back[1], failed);
+    }
+}
