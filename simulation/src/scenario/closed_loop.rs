@@ -3,9 +3,10 @@
 
 use super::delay::Delay;
 use super::events::Event;
-use super::field::FieldError;
+use super::field::{FieldError, Range, in_range};
 use crate::step::Secrets;
 use controller::{Chapter, ControllerConfig, ControllerKind, LoadedController};
+use files::ErrorKind;
 use plant::ModelKind;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -60,7 +61,7 @@ pub fn chapter(model: ModelKind) -> Chapter {
 
 /// An obstacle's coordinates: within 1000 km of the start (the thesis' box is 80 m ahead; at the
 /// plant's top speed of 100 m/s a run takes almost three hours to get that far).
-const OBSTACLE_COORDINATE: super::Range = (-1e6, 1e6, "m");
+const OBSTACLE_COORDINATE: Range = (-1e6, 1e6, "m");
 
 /// Validates an obstacle.
 pub(crate) fn obstacle(o: Option<Obstacle>) -> Result<Option<Obstacle>, FieldError> {
@@ -71,17 +72,17 @@ pub(crate) fn obstacle(o: Option<Obstacle>) -> Result<Option<Obstacle>, FieldErr
         ("y_min", o.y_min),
         ("y_max", o.y_max),
     ] {
-        super::in_range(&format!("obstacle.{k}"), v, OBSTACLE_COORDINATE)?;
+        in_range(&format!("obstacle.{k}"), v, OBSTACLE_COORDINATE)?;
     }
     if o.x_min >= o.x_max {
-        return Err((
-            "obstacle.x_max".into(),
+        return Err(FieldError::new(
+            "obstacle.x_max",
             format!("must be more than x_min ({}), got {}", o.x_min, o.x_max),
         ));
     }
     if o.y_min >= o.y_max {
-        return Err((
-            "obstacle.y_max".into(),
+        return Err(FieldError::new(
+            "obstacle.y_max",
             format!("must be more than y_min ({}), got {}", o.y_min, o.y_max),
         ));
     }
@@ -94,8 +95,8 @@ pub(crate) fn controller(
     base: &Path,
     kind: Option<&str>,
     controller_file: Option<&Path>,
-) -> Result<(ControllerKind, Option<PathBuf>, Option<LoadedController>), FieldError> {
-    let invalid = |field: &str, reason: String| (field.to_string(), reason);
+) -> Result<(ControllerKind, Option<PathBuf>, Option<LoadedController>), ErrorKind> {
+    let invalid = |field: &str, reason: String| ErrorKind::Invalid(FieldError::new(field, reason));
     let kind = match kind {
         None => ControllerKind::None,
         Some(k) => ControllerKind::from_name(k).ok_or_else(|| {
@@ -112,8 +113,10 @@ pub(crate) fn controller(
         None => (None, None),
         Some(p) => {
             let path = base.join(p);
-            let loaded = ControllerConfig::from_file(&path)
-                .map_err(|e| invalid("controller_file", e.to_string()))?;
+            let loaded = ControllerConfig::from_file(&path).map_err(|e| ErrorKind::Named {
+                field: "controller_file".into(),
+                source: Box::new(e),
+            })?;
             (Some(path), Some(loaded))
         }
     };

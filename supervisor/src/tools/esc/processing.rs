@@ -38,11 +38,11 @@
 //!
 //! In the simulation the channels are the plant's truth (no noise, no sensor offset, no roll
 //! in an accelerometer that is not there): filtering and zeroing change the criteria little
-//! (measured on the thesis' car: see the README's ESC section), but the run is judged the way a
+//! (measured on the thesis' car: see docs/results-esc.md), but the run is judged the way a
 //! proving ground's run is, and the 14-DOF model's fast wheel and body wiggles are filtered out
 //! of the yaw-rate peak as a proving ground's noise is.
 
-use super::criteria::{BOS_THRESHOLD_DEG, CriteriaError, Signals};
+use super::signals::{BOS_THRESHOLD_DEG, CriteriaError, Signals};
 
 /// S7.11.1: the steering-wheel angle's cut-off \[Hz\].
 pub const STEERING_CUTOFF_HZ: f64 = 10.0;
