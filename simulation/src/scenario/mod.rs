@@ -630,98 +630,39 @@ fn road_wheel_steering(
     Ok(road)
 }
 
+/// The driver's steering of a `[steering]` table, and where it is given (road wheels or the
+/// steering wheel); each kind refuses the fields it does not use.
 fn steering(t: &SteeringTable) -> Result<(Steering, SteeringAt), FieldError> {
     let at = t.at.unwrap_or_default();
-    let (max_deg, where_) = match at {
-        SteeringAt::RoadWheels => (MAX_STEER_DEG, "road-wheel angle"),
-        SteeringAt::SteeringWheel => (MAX_STEERING_WHEEL_DEG, "steering-wheel angle"),
-    };
-    let unused = |field: &str| {
-        invalid(
-            format!("steering.{field}"),
-            format!("is not used by kind = \"{}\"; remove it", t.kind.name()),
-        )
-    };
-    let amplitude = || -> Result<f64, FieldError> {
-        let a = match (t.amplitude, t.amplitude_deg) {
-            (Some(rad), None) => {
-                finite("steering.amplitude", rad)?;
-                if rad.abs() > max_deg.to_radians() {
-                    return Err(invalid(
-                        "steering.amplitude",
-                        format!(
-                            "{rad} rad is more than {max_deg}° of {where_} (note: `amplitude` is \
-                             in radians, `amplitude_deg` in degrees)"
-                        ),
-                    ));
-                }
-                rad
-            }
-            (None, Some(deg)) => {
-                finite("steering.amplitude_deg", deg)?;
-                if deg.abs() > max_deg {
-                    return Err(invalid(
-                        "steering.amplitude_deg",
-                        format!("{deg}° is more than {max_deg}° of {where_}"),
-                    ));
-                }
-                deg.to_radians()
-            }
-            (Some(_), Some(_)) => {
-                return Err(invalid(
-                    "steering.amplitude",
-                    "give either `amplitude` [rad] or `amplitude_deg` [deg], not both",
-                ));
-            }
-            (None, None) => {
-                return Err(invalid(
-                    "steering.amplitude",
-                    format!(
-                        "kind = \"{}\" needs `amplitude` [rad] or `amplitude_deg` [deg]",
-                        t.kind.name()
-                    ),
-                ));
-            }
-        };
-        Ok(a)
-    };
-    let required = |field: &str, v: Option<f64>| {
-        v.ok_or_else(|| {
-            invalid(
-                format!("steering.{field}"),
-                format!("is required for kind = \"{}\"", t.kind.name()),
-            )
-        })
-    };
-    let unused_of = |fields: &[(&str, bool)]| -> Result<(), FieldError> {
-        match fields.iter().find(|(_, given)| *given) {
-            Some((field, _)) => Err(unused(field)),
-            None => Ok(()),
-        }
-    };
     let steering = match t.kind {
         SteeringKind::None => {
-            unused_of(&[
-                ("amplitude", t.amplitude.is_some()),
-                ("amplitude_deg", t.amplitude_deg.is_some()),
-                ("start", t.start.is_some()),
-                ("period", t.period.is_some()),
-                ("ramp", t.ramp.is_some()),
-                ("frequency", t.frequency.is_some()),
-                ("dwell", t.dwell.is_some()),
-                ("at", t.at.is_some()),
-            ])?;
+            unused_of(
+                t,
+                &[
+                    ("amplitude", t.amplitude.is_some()),
+                    ("amplitude_deg", t.amplitude_deg.is_some()),
+                    ("start", t.start.is_some()),
+                    ("period", t.period.is_some()),
+                    ("ramp", t.ramp.is_some()),
+                    ("frequency", t.frequency.is_some()),
+                    ("dwell", t.dwell.is_some()),
+                    ("at", t.at.is_some()),
+                ],
+            )?;
             Steering::None
         }
         SteeringKind::Sine => {
-            unused_of(&[
-                ("ramp", t.ramp.is_some()),
-                ("frequency", t.frequency.is_some()),
-                ("dwell", t.dwell.is_some()),
-            ])?;
-            let amplitude = amplitude()?;
-            let start = non_negative("steering.start", required("start", t.start)?)?;
-            let period = positive("steering.period", required("period", t.period)?)?;
+            unused_of(
+                t,
+                &[
+                    ("ramp", t.ramp.is_some()),
+                    ("frequency", t.frequency.is_some()),
+                    ("dwell", t.dwell.is_some()),
+                ],
+            )?;
+            let amplitude = steering_amplitude(t, at)?;
+            let start = non_negative("steering.start", required(t, "start", t.start)?)?;
+            let period = positive("steering.period", required(t, "period", t.period)?)?;
             Steering::Sine {
                 amplitude,
                 start,
@@ -729,13 +670,16 @@ fn steering(t: &SteeringTable) -> Result<(Steering, SteeringAt), FieldError> {
             }
         }
         SteeringKind::Step => {
-            unused_of(&[
-                ("period", t.period.is_some()),
-                ("frequency", t.frequency.is_some()),
-                ("dwell", t.dwell.is_some()),
-            ])?;
-            let amplitude = amplitude()?;
-            let start = non_negative("steering.start", required("start", t.start)?)?;
+            unused_of(
+                t,
+                &[
+                    ("period", t.period.is_some()),
+                    ("frequency", t.frequency.is_some()),
+                    ("dwell", t.dwell.is_some()),
+                ],
+            )?;
+            let amplitude = steering_amplitude(t, at)?;
+            let start = non_negative("steering.start", required(t, "start", t.start)?)?;
             let ramp = non_negative("steering.ramp", t.ramp.unwrap_or(0.0))?;
             Steering::Step {
                 amplitude,
@@ -743,36 +687,109 @@ fn steering(t: &SteeringTable) -> Result<(Steering, SteeringAt), FieldError> {
                 ramp,
             }
         }
-        SteeringKind::SineWithDwell => {
-            unused_of(&[("period", t.period.is_some()), ("ramp", t.ramp.is_some())])?;
-            let amplitude = amplitude()?;
-            let start = non_negative("steering.start", required("start", t.start)?)?;
-            let frequency = positive("steering.frequency", required("frequency", t.frequency)?)?;
-            if frequency > MAX_STEERING_FREQUENCY {
+        SteeringKind::SineWithDwell => sine_with_dwell(t, at)?,
+    };
+    Ok((steering, at))
+}
+
+/// The first of `fields` given (the flag true), refused as unused by the table's kind.
+fn unused_of(t: &SteeringTable, fields: &[(&str, bool)]) -> Result<(), FieldError> {
+    match fields.iter().find(|(_, given)| *given) {
+        Some((field, _)) => Err(invalid(
+            format!("steering.{field}"),
+            format!("is not used by kind = \"{}\"; remove it", t.kind.name()),
+        )),
+        None => Ok(()),
+    }
+}
+
+/// `v`, which the table's kind requires.
+fn required(t: &SteeringTable, field: &str, v: Option<f64>) -> Result<f64, FieldError> {
+    v.ok_or_else(|| {
+        invalid(
+            format!("steering.{field}"),
+            format!("is required for kind = \"{}\"", t.kind.name()),
+        )
+    })
+}
+
+/// The amplitude \[rad\], given as `amplitude` \[rad\] or `amplitude_deg` \[deg\] (one of them),
+/// within the largest angle of where it is given.
+fn steering_amplitude(t: &SteeringTable, at: SteeringAt) -> Result<f64, FieldError> {
+    let (max_deg, where_) = match at {
+        SteeringAt::RoadWheels => (MAX_STEER_DEG, "road-wheel angle"),
+        SteeringAt::SteeringWheel => (MAX_STEERING_WHEEL_DEG, "steering-wheel angle"),
+    };
+    match (t.amplitude, t.amplitude_deg) {
+        (Some(rad), None) => {
+            finite("steering.amplitude", rad)?;
+            if rad.abs() > max_deg.to_radians() {
                 return Err(invalid(
-                    "steering.frequency",
+                    "steering.amplitude",
                     format!(
-                        "must be at most {MAX_STEERING_FREQUENCY} Hz (a driver or a steering \
-                         robot reaches some 2-5 Hz; FMVSS 126 uses 0.7), got {frequency}"
+                        "{rad} rad is more than {max_deg}° of {where_} (note: `amplitude` is \
+                         in radians, `amplitude_deg` in degrees)"
                     ),
                 ));
             }
-            let dwell = non_negative("steering.dwell", required("dwell", t.dwell)?)?;
-            if dwell > MAX_DWELL {
+            Ok(rad)
+        }
+        (None, Some(deg)) => {
+            finite("steering.amplitude_deg", deg)?;
+            if deg.abs() > max_deg {
                 return Err(invalid(
-                    "steering.dwell",
-                    format!("must be at most {MAX_DWELL} s (FMVSS 126 uses 0.5), got {dwell}"),
+                    "steering.amplitude_deg",
+                    format!("{deg}° is more than {max_deg}° of {where_}"),
                 ));
             }
-            Steering::SineWithDwell {
-                amplitude,
-                start,
-                frequency,
-                dwell,
-            }
+            Ok(deg.to_radians())
         }
-    };
-    Ok((steering, at))
+        (Some(_), Some(_)) => Err(invalid(
+            "steering.amplitude",
+            "give either `amplitude` [rad] or `amplitude_deg` [deg], not both",
+        )),
+        (None, None) => Err(invalid(
+            "steering.amplitude",
+            format!(
+                "kind = \"{}\" needs `amplitude` [rad] or `amplitude_deg` [deg]",
+                t.kind.name()
+            ),
+        )),
+    }
+}
+
+/// FMVSS 126's sine with dwell: amplitude, start, a frequency and a dwell within what a driver
+/// or a steering robot does.
+fn sine_with_dwell(t: &SteeringTable, at: SteeringAt) -> Result<Steering, FieldError> {
+    unused_of(
+        t,
+        &[("period", t.period.is_some()), ("ramp", t.ramp.is_some())],
+    )?;
+    let amplitude = steering_amplitude(t, at)?;
+    let start = non_negative("steering.start", required(t, "start", t.start)?)?;
+    let frequency = positive("steering.frequency", required(t, "frequency", t.frequency)?)?;
+    if frequency > MAX_STEERING_FREQUENCY {
+        return Err(invalid(
+            "steering.frequency",
+            format!(
+                "must be at most {MAX_STEERING_FREQUENCY} Hz (a driver or a steering \
+                 robot reaches some 2-5 Hz; FMVSS 126 uses 0.7), got {frequency}"
+            ),
+        ));
+    }
+    let dwell = non_negative("steering.dwell", required(t, "dwell", t.dwell)?)?;
+    if dwell > MAX_DWELL {
+        return Err(invalid(
+            "steering.dwell",
+            format!("must be at most {MAX_DWELL} s (FMVSS 126 uses 0.5), got {dwell}"),
+        ));
+    }
+    Ok(Steering::SineWithDwell {
+        amplitude,
+        start,
+        frequency,
+        dwell,
+    })
 }
 
 /// The highest frequency of a sine with dwell \[Hz\]: a steering robot's some 5 Hz, doubled.
