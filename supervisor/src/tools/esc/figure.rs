@@ -9,6 +9,7 @@
 use super::criteria::{self, Metrics, RATIO_TIME_1_00, RATIO_TIME_1_75};
 use super::processing::Processed;
 use super::{EscError, TraceSignals};
+use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::{Path, PathBuf};
@@ -71,143 +72,163 @@ fn span(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
     (lo - pad)..(hi + pad)
 }
 
+/// The figure: the processed steering-wheel angle above, the processed yaw rate below.
 fn render(p: &Processed, m: &Metrics, title: &str) -> Result<String, String> {
     let s = &p.signals;
     let deg = 180.0 / std::f64::consts::PI;
     let steering = points(&s.t, &s.steering_wheel, deg);
     let yaw = points(&s.t, &s.yaw_rate, deg);
     let t_range = s.t[0]..s.t[s.t.len() - 1];
-    let cos = m.completion_of_steer;
-    let peak = m.first_peak_yaw_rate * deg;
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (WIDTH, HEIGHT)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| e.to_string())?;
         let body = root.titled(title, (FONT, 22)).map_err(|e| e.to_string())?;
         let (top, bottom) = body.split_vertically(HEIGHT * 2 / 5);
-        // Steering-wheel angle, with BOS and COS.
-        let mut chart = ChartBuilder::on(&top)
-            .margin(12)
-            .margin_right(28)
-            .x_label_area_size(40)
-            .y_label_area_size(70)
-            .caption("steering-wheel angle (processed, S7.11)", (FONT, 17))
-            .build_cartesian_2d(
-                t_range.clone(),
-                span(steering.iter().map(|p| p.1).chain([0.0])),
-            )
-            .map_err(|e| e.to_string())?;
-        chart
-            .configure_mesh()
-            .x_desc("time t [s]")
-            .y_desc("δ_SW [deg]")
-            .axis_desc_style((FONT, 15))
-            .label_style((FONT, 13))
-            .light_line_style(RGBColor(245, 245, 245))
-            .draw()
-            .map_err(|e| e.to_string())?;
-        chart
-            .draw_series(LineSeries::new(
-                steering.iter().copied(),
-                RUN.stroke_width(2),
-            ))
-            .map_err(|e| e.to_string())?;
-        let y = chart.y_range();
-        for (at, label) in [(m.beginning_of_steer, "BOS"), (cos, "COS")] {
-            chart
-                .draw_series(std::iter::once(PathElement::new(
-                    vec![(at, y.start), (at, y.end)],
-                    MARK.stroke_width(1),
-                )))
-                .map_err(|e| e.to_string())?;
-            chart
-                .draw_series(std::iter::once(Text::new(
-                    label.to_string(),
-                    (at, y.end),
-                    (FONT, 14).into_font().color(&MARK),
-                )))
-                .map_err(|e| e.to_string())?;
-        }
-        // Yaw rate, with ψ̇_peak and the two criteria's instants and bands.
-        let marks = [
-            (
-                cos + RATIO_TIME_1_00,
-                criteria::YAW_RATIO_LIMIT_1_00,
-                "COS + 1.00 s",
-            ),
-            (
-                cos + RATIO_TIME_1_75,
-                criteria::YAW_RATIO_LIMIT_1_75,
-                "COS + 1.75 s",
-            ),
-        ];
-        let mut chart = ChartBuilder::on(&bottom)
-            .margin(12)
-            .margin_right(28)
-            .x_label_area_size(44)
-            .y_label_area_size(70)
-            .caption(
-                format!(
-                    "yaw rate (processed): ψ̇_peak {peak:.1} deg/s; r(COS + 1.00 s)/ψ̇_peak = \
-                     {:.3} (≤ 0.35), r(COS + 1.75 s)/ψ̇_peak = {:.3} (≤ 0.20)",
-                    m.ratio_1_00, m.ratio_1_75
-                ),
-                (FONT, 17),
-            )
-            .build_cartesian_2d(
-                t_range.clone(),
-                span(yaw.iter().map(|p| p.1).chain([0.0, peak])),
-            )
-            .map_err(|e| e.to_string())?;
-        chart
-            .configure_mesh()
-            .x_desc("time t [s]")
-            .y_desc("r [deg/s]")
-            .axis_desc_style((FONT, 15))
-            .label_style((FONT, 13))
-            .light_line_style(RGBColor(245, 245, 245))
-            .draw()
-            .map_err(|e| e.to_string())?;
-        chart
-            .draw_series(LineSeries::new(yaw.iter().copied(), RUN.stroke_width(2)))
-            .map_err(|e| e.to_string())?;
-        let y = chart.y_range();
-        for (at, fraction, label) in marks {
-            // The band the yaw rate must be inside from this instant (S5.2.1, S5.2.2): up to
-            // the fraction of ψ̇_peak on the peak's side.
-            chart
-                .draw_series(DashedLineSeries::new(
-                    [(at, fraction * peak), (t_range.end, fraction * peak)],
-                    6,
-                    4,
-                    LIMIT.stroke_width(2),
-                ))
-                .map_err(|e| e.to_string())?;
-            chart
-                .draw_series(std::iter::once(PathElement::new(
-                    vec![(at, y.start), (at, y.end)],
-                    MARK.stroke_width(1),
-                )))
-                .map_err(|e| e.to_string())?;
-            chart
-                .draw_series(std::iter::once(Text::new(
-                    format!("{label}: {:.0} % ", fraction * 100.0),
-                    (at, y.end),
-                    (FONT, 14)
-                        .into_font()
-                        .color(&MARK)
-                        .pos(Pos::new(HPos::Right, VPos::Top)),
-                )))
-                .map_err(|e| e.to_string())?;
-        }
-        chart
-            .draw_series(std::iter::once(Circle::new(
-                (m.first_peak_time, peak),
-                5,
-                MARK.filled(),
-            )))
-            .map_err(|e| e.to_string())?;
+        draw_steering(&top, &steering, t_range.clone(), m)?;
+        draw_yaw_rate(&bottom, &yaw, t_range, m, m.first_peak_yaw_rate * deg)?;
         root.present().map_err(|e| e.to_string())?;
     }
     Ok(svg)
+}
+
+/// The steering-wheel angle \[deg\] against t, with BOS and COS marked.
+fn draw_steering<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    steering: &[(f64, f64)],
+    t_range: std::ops::Range<f64>,
+    m: &Metrics,
+) -> Result<(), String> {
+    let cos = m.completion_of_steer;
+    let mut chart = ChartBuilder::on(area)
+        .margin(12)
+        .margin_right(28)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .caption("steering-wheel angle (processed, S7.11)", (FONT, 17))
+        .build_cartesian_2d(t_range, span(steering.iter().map(|p| p.1).chain([0.0])))
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .x_desc("time t [s]")
+        .y_desc("δ_SW [deg]")
+        .axis_desc_style((FONT, 15))
+        .label_style((FONT, 13))
+        .light_line_style(RGBColor(245, 245, 245))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    chart
+        .draw_series(LineSeries::new(
+            steering.iter().copied(),
+            RUN.stroke_width(2),
+        ))
+        .map_err(|e| e.to_string())?;
+    let y = chart.y_range();
+    for (at, label) in [(m.beginning_of_steer, "BOS"), (cos, "COS")] {
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                vec![(at, y.start), (at, y.end)],
+                MARK.stroke_width(1),
+            )))
+            .map_err(|e| e.to_string())?;
+        chart
+            .draw_series(std::iter::once(Text::new(
+                label.to_string(),
+                (at, y.end),
+                (FONT, 14).into_font().color(&MARK),
+            )))
+            .map_err(|e| e.to_string())?;
+    }
+    Ok(())
+}
+
+/// The yaw rate \[deg/s\] against t, with ψ̇_peak (`peak`) and the two criteria's instants and
+/// bands.
+fn draw_yaw_rate<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    yaw: &[(f64, f64)],
+    t_range: std::ops::Range<f64>,
+    m: &Metrics,
+    peak: f64,
+) -> Result<(), String> {
+    let cos = m.completion_of_steer;
+    let marks = [
+        (
+            cos + RATIO_TIME_1_00,
+            criteria::YAW_RATIO_LIMIT_1_00,
+            "COS + 1.00 s",
+        ),
+        (
+            cos + RATIO_TIME_1_75,
+            criteria::YAW_RATIO_LIMIT_1_75,
+            "COS + 1.75 s",
+        ),
+    ];
+    let mut chart = ChartBuilder::on(area)
+        .margin(12)
+        .margin_right(28)
+        .x_label_area_size(44)
+        .y_label_area_size(70)
+        .caption(
+            format!(
+                "yaw rate (processed): ψ̇_peak {peak:.1} deg/s; r(COS + 1.00 s)/ψ̇_peak = \
+                 {:.3} (≤ 0.35), r(COS + 1.75 s)/ψ̇_peak = {:.3} (≤ 0.20)",
+                m.ratio_1_00, m.ratio_1_75
+            ),
+            (FONT, 17),
+        )
+        .build_cartesian_2d(
+            t_range.clone(),
+            span(yaw.iter().map(|p| p.1).chain([0.0, peak])),
+        )
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .x_desc("time t [s]")
+        .y_desc("r [deg/s]")
+        .axis_desc_style((FONT, 15))
+        .label_style((FONT, 13))
+        .light_line_style(RGBColor(245, 245, 245))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    chart
+        .draw_series(LineSeries::new(yaw.iter().copied(), RUN.stroke_width(2)))
+        .map_err(|e| e.to_string())?;
+    let y = chart.y_range();
+    for (at, fraction, label) in marks {
+        // The band the yaw rate must be inside from this instant (S5.2.1, S5.2.2): up to
+        // the fraction of ψ̇_peak on the peak's side.
+        chart
+            .draw_series(DashedLineSeries::new(
+                [(at, fraction * peak), (t_range.end, fraction * peak)],
+                6,
+                4,
+                LIMIT.stroke_width(2),
+            ))
+            .map_err(|e| e.to_string())?;
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                vec![(at, y.start), (at, y.end)],
+                MARK.stroke_width(1),
+            )))
+            .map_err(|e| e.to_string())?;
+        chart
+            .draw_series(std::iter::once(Text::new(
+                format!("{label}: {:.0} % ", fraction * 100.0),
+                (at, y.end),
+                (FONT, 14)
+                    .into_font()
+                    .color(&MARK)
+                    .pos(Pos::new(HPos::Right, VPos::Top)),
+            )))
+            .map_err(|e| e.to_string())?;
+    }
+    chart
+        .draw_series(std::iter::once(Circle::new(
+            (m.first_peak_time, peak),
+            5,
+            MARK.filled(),
+        )))
+        .map_err(|e| e.to_string())?;
+    Ok(())
 }
