@@ -214,9 +214,33 @@ pub fn test(
     out: &Path,
     progress: &(dyn Fn(&str) + Sync),
 ) -> Result<Vec<SeriesResult>, EscError> {
-    let base = |setup: &Setup| out.join(setup.label());
-    // Every setup's two slowly increasing steers at once, then A per setup in the setups'
-    // order.
+    let characterisations = characterise(setups, runner, jobs, out, progress)?;
+    let (mut series, planned) = plan(setups, &characterisations, options, out)?;
+    let runs = run_series(&planned, series.len(), options, runner, jobs, progress)?;
+    for (p, run) in planned.iter().zip(runs) {
+        series[p.series].runs.push(run);
+    }
+    for s in &mut series {
+        let mut worst: Option<(usize, f64)> = None;
+        for (i, run) in s.runs.iter().enumerate() {
+            let r = (i, rank(run, &s.limits));
+            if worst.is_none_or(|w| worse(r, w)) {
+                worst = Some(r);
+            }
+        }
+        s.worst = worst.map(|(i, _)| i);
+    }
+    Ok(series)
+}
+
+/// Every setup's two slowly increasing steers at once, then A per setup in the setups' order.
+fn characterise(
+    setups: &[Setup],
+    runner: &Runner,
+    jobs: &Jobs,
+    out: &Path,
+    progress: &(dyn Fn(&str) + Sync),
+) -> Result<Vec<Characterisation>, EscError> {
     let steers: Vec<(&Setup, Direction)> = setups
         .iter()
         .flat_map(|setup| Direction::BOTH.map(|d| (setup, d)))
@@ -226,7 +250,8 @@ pub fn test(
             &steers,
             jobs,
             |(setup, direction)| {
-                characterisation::run_direction(setup, *direction, runner, &base(setup).join("sis"))
+                let dir = out.join(setup.label()).join("sis");
+                characterisation::run_direction(setup, *direction, runner, &dir)
             },
             |(setup, direction)| {
                 EscError::NotRun(format!(
@@ -237,7 +262,7 @@ pub fn test(
             },
         )?
         .into_iter();
-    let characterisations: Vec<Characterisation> = setups
+    Ok(setups
         .iter()
         .map(|setup| {
             let c = characterisation::combine(fits.by_ref().take(Direction::BOTH.len()).collect());
@@ -253,12 +278,20 @@ pub fn test(
             ));
             c
         })
-        .collect();
-    // Every run's scenario, written and checked in the report's order before any runs (so a
-    // refused one is the same error whatever the jobs).
+        .collect())
+}
+
+/// Every run's scenario, written and checked in the report's order before any runs (so a
+/// refused one is the same error whatever the jobs), and the series they make, still empty.
+fn plan<'a>(
+    setups: &'a [Setup],
+    characterisations: &[Characterisation],
+    options: &Options,
+    out: &Path,
+) -> Result<(Vec<SeriesResult>, Vec<Planned<'a>>), EscError> {
     let mut series = Vec::new();
     let mut planned = Vec::new();
-    for (setup, characterisation) in setups.iter().zip(&characterisations) {
+    for (setup, characterisation) in setups.iter().zip(characterisations) {
         let limits = Limits::for_mass(setup.vehicle.total_mass());
         let a = characterisation.a_deg;
         let ks: Vec<(f64, f64)> = match &options.k {
@@ -270,7 +303,8 @@ pub fn test(
             let mut position = 0;
             for &direction in &options.directions {
                 for &(k, amplitude_deg) in &ks {
-                    let dir = base(setup)
+                    let dir = out
+                        .join(setup.label())
                         .join(case.name())
                         .join(direction.name())
                         .join(k_folder(k));
@@ -303,12 +337,25 @@ pub fn test(
             });
         }
     }
+    Ok((series, planned))
+}
+
+/// Runs every planned run (on the runner's workers), each judged as it finishes; unless the
+/// traces are kept, a run's trace is removed as soon as a finished run of its series is worse.
+fn run_series(
+    planned: &[Planned],
+    series: usize,
+    options: &Options,
+    runner: &Runner,
+    jobs: &Jobs,
+    progress: &(dyn Fn(&str) + Sync),
+) -> Result<Vec<RunResult>, EscError> {
     // The worst finished run of each series so far: (its place in the series, its rank, its
     // folder), the only one of the series whose trace is kept.
     let worst_so_far: Vec<Mutex<Option<(usize, f64, PathBuf)>>> =
-        series.iter().map(|_| Mutex::new(None)).collect();
-    let runs = runner.run_each(
-        &planned,
+        (0..series).map(|_| Mutex::new(None)).collect();
+    runner.run_each(
+        planned,
         jobs,
         |p| {
             let run = judge(p, runner);
@@ -351,21 +398,7 @@ pub fn test(
             Ok(run)
         },
         |p| EscError::NotRun(p.dir.display().to_string()),
-    )?;
-    for (p, run) in planned.iter().zip(runs) {
-        series[p.series].runs.push(run);
-    }
-    for s in &mut series {
-        let mut worst: Option<(usize, f64)> = None;
-        for (i, run) in s.runs.iter().enumerate() {
-            let r = (i, rank(run, &s.limits));
-            if worst.is_none_or(|w| worse(r, w)) {
-                worst = Some(r);
-            }
-        }
-        s.worst = worst.map(|(i, _)| i);
-    }
-    Ok(series)
+    )
 }
 
 /// The folder of the run at `k` A: `k01.50`, two decimals.
