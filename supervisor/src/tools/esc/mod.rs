@@ -421,18 +421,20 @@ impl TraceSignals {
 impl TraceSignals {
     /// Reads `trace.csv` of the run in `dir`.
     pub fn read(dir: &Path) -> Result<Self, EscError> {
+        /// The columns the test reads, in the order they are taken apart below.
+        const COLUMNS: [&str; 9] = [
+            "t",
+            "driver_steering_wheel",
+            "yaw_rate",
+            "ay",
+            "side_slip",
+            "vx",
+            "x",
+            "y",
+            "yaw",
+        ];
         let mut c = TraceReader::open(&dir.join(TRACE_FILE))?
-            .select(&[
-                "t",
-                "driver_steering_wheel",
-                "yaw_rate",
-                "ay",
-                "side_slip",
-                "vx",
-                "x",
-                "y",
-                "yaw",
-            ])?
+            .select(&COLUMNS)?
             .columns()?;
         let [
             t,
@@ -444,18 +446,7 @@ impl TraceSignals {
             x,
             y,
             heading,
-        ] = [
-            "t",
-            "driver_steering_wheel",
-            "yaw_rate",
-            "ay",
-            "side_slip",
-            "vx",
-            "x",
-            "y",
-            "yaw",
-        ]
-        .map(|n| c.take(n));
+        ] = COLUMNS.map(|n| c.take(n));
         Ok(Self {
             signals: criteria::Signals {
                 t,
